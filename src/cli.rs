@@ -1,0 +1,287 @@
+//! # Command line
+//!
+//! Parse, validate once, check the output directory, run, write (STYLE.md, hyperfine). Exit
+//! codes: 0 success, 2 bad input or usage (one line naming the key and the fix), 1 a failure
+//! at run time.
+
+use anyhow::Context;
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use sarmoco::output::{self, image, npy, report};
+use sarmoco::pipeline::{self, Progress, RunResult};
+use sarmoco::scene::{self, Scene};
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "sarmoco",
+    version,
+    about = "SAR raw-echo simulator and image-formation testbed for motion-compensation studies",
+    long_about = "Simulates point-target echoes along a true (perturbed) track, estimates the \
+                  track with each navigation strategy, motion-compensates with the estimate, \
+                  focuses with range-Doppler processing and scores every target (IRW, PSLR, \
+                  ISLR, geolocation) against theory."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Simulate, focus and score a scene for every strategy; write images, SLCs and reports.
+    Run(RunArgs),
+    /// List the built-in scenes.
+    Scenes(CommonArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct CommonArgs {
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Print nothing but errors.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct RunArgs {
+    /// A built-in scene name (see `sarmoco scenes`) or a path to a scene TOML file.
+    #[arg(default_value = scene::DEFAULT_SCENE)]
+    pub scene: String,
+    /// Override a scene key by dotted path, e.g. --set radar.bandwidth_hz=300e6 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Comma-separated strategies to run, replacing the scene's `strategies`.
+    #[arg(long, value_delimiter = ',')]
+    pub strategies: Option<Vec<String>>,
+    /// Write no PNG images (SLCs and reports are still written).
+    #[arg(long)]
+    pub no_images: bool,
+    /// Dynamic range of the dB images.
+    #[arg(long, default_value_t = 50.0)]
+    pub dynamic_range_db: f64,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+/// An error with its exit code: 2 for input, 1 for run time.
+#[derive(Debug)]
+pub struct Failure {
+    pub code: i32,
+    pub message: String,
+}
+
+impl Failure {
+    pub fn input(message: impl ToString) -> Self {
+        Self {
+            code: 2,
+            message: message.to_string(),
+        }
+    }
+    pub fn runtime(message: impl ToString) -> Self {
+        Self {
+            code: 1,
+            message: message.to_string(),
+        }
+    }
+}
+
+impl From<scene::SceneError> for Failure {
+    fn from(e: scene::SceneError) -> Self {
+        Failure::input(e)
+    }
+}
+
+impl From<anyhow::Error> for Failure {
+    fn from(e: anyhow::Error) -> Self {
+        Failure::runtime(format!("{e:#}"))
+    }
+}
+
+pub fn execute(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        Command::Run(args) => run(args),
+        Command::Scenes(args) => {
+            if !args.quiet {
+                for (name, about, _) in scene::BUILTIN_SCENES {
+                    let mark = if *name == scene::DEFAULT_SCENE {
+                        " (default)"
+                    } else {
+                        ""
+                    };
+                    println!("{name:8} {about}{mark}");
+                }
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Draws the library's progress as an indicatif bar, on a terminal only.
+struct Bar(Option<ProgressBar>);
+
+impl Bar {
+    fn new(quiet: bool) -> Self {
+        if quiet || !std::io::stderr().is_terminal() {
+            return Bar(None);
+        }
+        let bar = ProgressBar::new(1);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}",
+            )
+            .expect("static template")
+            .progress_chars("=> "),
+        );
+        bar.enable_steady_tick(std::time::Duration::from_millis(120));
+        Bar(Some(bar))
+    }
+    fn finish(&self) {
+        if let Some(b) = &self.0 {
+            b.finish_and_clear();
+        }
+    }
+}
+
+impl Progress for Bar {
+    fn stage(&self, step: usize, total: usize, label: &str) {
+        if let Some(b) = &self.0 {
+            b.set_length(total as u64);
+            b.set_position(step.saturating_sub(1) as u64);
+            b.set_message(label.to_string());
+        }
+    }
+}
+
+fn run(args: RunArgs) -> Result<(), Failure> {
+    let mut scene = scene::load(&args.scene, &args.set)?;
+    if let Some(list) = &args.strategies {
+        scene::validate::validate_strategies(list, scene.nav.is_some(), "--strategies")?;
+        scene.strategies = list.clone();
+    }
+    if !(args.dynamic_range_db.is_finite() && args.dynamic_range_db > 0.0) {
+        return Err(Failure::input(format!(
+            "--dynamic-range-db: {} is not a positive number of dB: use e.g. 50",
+            args.dynamic_range_db
+        )));
+    }
+    output::ensure_writable_dir(&args.common.out)
+        .map_err(|e| Failure::input(format!("--out: {e}: choose a directory you can write to")))?;
+
+    let bar = Bar::new(args.common.quiet);
+    let result = pipeline::run(&scene, &scene.strategies, &bar).map_err(|e| match e {
+        pipeline::PipelineError::Input(m) => Failure::input(m),
+        pipeline::PipelineError::Runtime(m) => Failure::runtime(m),
+    })?;
+    bar.finish();
+
+    let t = Instant::now();
+    let files = write_products(&args, &scene, &result).context("writing the outputs")?;
+    let write_s = t.elapsed().as_secs_f64();
+    let report = report::build(&scene, &result, &files, &[("write".to_string(), write_s)]);
+    let out = &args.common.out;
+    report::write_markdown(&out.join("report.md"), &report).context("writing report.md")?;
+    // report.json last: its presence means the run completed.
+    report::write_json(&out.join("report.json"), &report).context("writing report.json")?;
+    if !args.common.quiet {
+        print_summary(&report, out);
+    }
+    Ok(())
+}
+
+fn write_products(
+    args: &RunArgs,
+    scene: &Scene,
+    result: &RunResult,
+) -> anyhow::Result<BTreeMap<String, BTreeMap<String, String>>> {
+    let out = &args.common.out;
+    let mut files = BTreeMap::new();
+    for s in &result.strategies {
+        let mut mine = BTreeMap::new();
+        let slc_name = format!("slc_{}.npy", s.name);
+        npy::write_complex64(
+            &out.join(&slc_name),
+            &[s.slc.grid.n_az, s.slc.grid.n_rg],
+            &s.slc.data,
+        )?;
+        mine.insert("slc".to_string(), slc_name);
+        let grid_name = format!("slc_{}.json", s.name);
+        write_slc_json(&out.join(&grid_name), scene, &s.name, &s.slc.grid)?;
+        mine.insert("slc_grid".to_string(), grid_name);
+        if !args.no_images {
+            let png = format!("{}.png", s.name);
+            image::write_slc_png(&out.join(&png), &s.slc, args.dynamic_range_db)?;
+            mine.insert("image".to_string(), png);
+        }
+        files.insert(s.name.clone(), mine);
+    }
+    Ok(files)
+}
+
+/// The grid description next to each `slc_S.npy`.
+fn write_slc_json(
+    path: &Path,
+    scene: &Scene,
+    strategy: &str,
+    grid: &sarmoco::focus::ImageGrid,
+) -> anyhow::Result<()> {
+    let doc = serde_json::json!({
+        "format": "sarmoco-slc-1",
+        "strategy": strategy,
+        "scene": scene.name,
+        "dtype": "complex64",
+        "shape": [grid.n_az, grid.n_rg],
+        "rows": "azimuth: row k is at along-track x_m = azimuth_origin_m + k * azimuth_spacing_m (zero-Doppler time t = x / speed_mps)",
+        "columns": "slant range: column j is at range_origin_m + j * range_spacing_m",
+        "n_az": grid.n_az,
+        "n_rg": grid.n_rg,
+        "azimuth_origin_m": grid.azimuth_origin_m,
+        "azimuth_spacing_m": grid.azimuth_spacing_m,
+        "range_origin_m": grid.range_origin_m,
+        "range_spacing_m": grid.range_spacing_m,
+        "sample_00": { "x_m": grid.azimuth_origin_m, "slant_range_m": grid.range_origin_m },
+        "speed_mps": scene.platform.speed_mps,
+        "altitude_m": scene.platform.altitude_m,
+        "carrier_hz": scene.radar.carrier_hz,
+        "bandwidth_hz": scene.radar.bandwidth_hz,
+        "azimuth_band_hz": scene.azimuth_band_hz(),
+        "range_window": scene.processing.range_window.to_string(),
+        "azimuth_window": scene.processing.azimuth_window.to_string(),
+    });
+    let text = serde_json::to_string_pretty(&doc)?;
+    output::write_atomic(path, format!("{text}\n").as_bytes())?;
+    Ok(())
+}
+
+fn print_summary(report: &report::Report, out: &Path) {
+    let t = &report.theory;
+    println!(
+        "scene {} (seed {}): theory IRW range {:.3} m, azimuth {:.3} m; PSLR range {:.2} dB, azimuth {:.2} dB",
+        report.scene.name,
+        report.scene.seed,
+        t.irw_range_m,
+        t.irw_azimuth_m,
+        t.pslr_range_db,
+        t.pslr_azimuth_db
+    );
+    for s in &report.strategies {
+        let ok = s
+            .targets
+            .iter()
+            .filter(|q| q.status == sarmoco::quality::TargetStatus::Ok)
+            .count();
+        println!(
+            "  {:14} {}/{} targets focused, entropy {:.3}",
+            s.name,
+            ok,
+            s.targets.len(),
+            s.entropy
+        );
+    }
+    println!("wrote {}", out.join("report.md").display());
+}

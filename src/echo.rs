@@ -1,0 +1,214 @@
+//! # Echo synthesis: point-target raw data along the true track
+//!
+//! The baseband echo of pulse `k` at fast time `τ` is, summed over the targets (MODEL.md §3),
+//!
+//! `s(τ, t_k) = Σ σ_n G(u) rect((τ − 2R/c)/Tp) exp(jπ Kr (τ − 2R/c)²) exp(−j4π f0 R / c)`,
+//!
+//! with `R = |P(t_k) − T_n|` the exact 3-D range from the **true** antenna position (stop and go),
+//! `G(u) = sinc²(u)` the two-way pattern of a broadside antenna, `u = La sin φ / λ`, and
+//! `sin φ = (x_T − x_P) / R` the along-track direction cosine of the line of sight. Only the
+//! main lobe `|u| ≤ 1` is simulated.
+//!
+//! Two paths produce the same samples:
+//! - [`direct`]: the reference. It visits every sample of every pulse for every target and
+//!   evaluates the phase from scratch with f64 `sin_cos`. Slow and obviously right.
+//! - [`synthesize`]: the fast path. It visits only the samples under each pulse and advances the
+//!   chirp phase by a second-order recurrence in f64 (`z ← z·w`, `w ← w·q`, exact in exact
+//!   arithmetic because the chirp phase is quadratic in the sample index); rounding error grows
+//!   at most quadratically in the sample count, which for a few thousand samples is below
+//!   `1e-9` rad (tested against [`direct`]).
+//!
+//! Samples are accumulated in f64 and stored as `Complex<f32>`; the carrier phase
+//! `4π f0 R / c` (about 4·10⁶ rad at 10 km) is formed in f64 before conversion (MODEL.md §2).
+
+use crate::scene::{C_MPS, DataGrid, Scene};
+use num_complex::{Complex, Complex32};
+use rand::SeedableRng;
+use rand_distr::{Distribution, StandardNormal};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Raw echo data: `[n_az][n_rg]` row-major on the scene's [`DataGrid`].
+#[derive(Debug, Clone)]
+pub struct RawEcho {
+    pub grid: DataGrid,
+    pub data: Vec<Complex32>,
+}
+
+/// One target as the echo stage needs it.
+#[derive(Debug, Clone, Copy)]
+struct EchoTarget {
+    position_m: [f64; 3],
+    amplitude: f64,
+}
+
+/// Geometry of one pulse–target pair: the amplitude `σ G(u)`, the delay `2R/c` and the carrier
+/// phase `−4π f0 R / c`. `None` when the target is outside the main lobe.
+#[inline]
+fn pulse_target(scene: &Scene, apc_m: &[f64; 3], target: &EchoTarget) -> Option<(f64, f64, f64)> {
+    let dx = target.position_m[0] - apc_m[0];
+    let dy = target.position_m[1] - apc_m[1];
+    let dz = target.position_m[2] - apc_m[2];
+    let range_m = (dx * dx + dy * dy + dz * dz).sqrt();
+    let u = scene.radar.antenna_length_m * (dx / range_m) / scene.radar.wavelength_m();
+    if u.abs() > 1.0 {
+        return None;
+    }
+    let gain = sinc(u).powi(2);
+    let delay_s = 2.0 * range_m / C_MPS;
+    let carrier_rad = -4.0 * PI * scene.radar.carrier_hz * range_m / C_MPS;
+    Some((target.amplitude * gain, delay_s, carrier_rad))
+}
+
+/// `sin(πx)/(πx)`.
+#[inline]
+pub fn sinc(x: f64) -> f64 {
+    if x.abs() < 1e-12 {
+        1.0
+    } else {
+        (PI * x).sin() / (PI * x)
+    }
+}
+
+fn echo_targets(scene: &Scene) -> Vec<EchoTarget> {
+    scene
+        .targets
+        .iter()
+        .filter(|t| t.amplitude > 0.0)
+        .map(|t| EchoTarget {
+            position_m: t.position_m,
+            amplitude: t.amplitude,
+        })
+        .collect()
+}
+
+fn check_track(scene: &Scene, grid: &DataGrid, apc_m: &[[f64; 3]]) {
+    assert_eq!(
+        apc_m.len(),
+        grid.n_az,
+        "echo: the true track has {} positions but the scene has {} pulses",
+        apc_m.len(),
+        grid.n_az
+    );
+    debug_assert!(scene.targets.iter().all(|t| t.amplitude.is_finite()));
+}
+
+/// Fast time of sample `j`, the one expression both paths use.
+#[inline]
+fn fast_time_s(grid: &DataGrid, j: usize) -> f64 {
+    grid.fast_time_start_s + j as f64 / grid.sample_rate_hz
+}
+
+/// The slow reference: every target into every sample, the phase computed from scratch.
+/// `apc_m[k]` is the true antenna position at pulse `k`.
+pub fn direct(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
+    let grid = scene.data_grid();
+    check_track(scene, &grid, apc_m);
+    let targets = echo_targets(scene);
+    let kr = scene.radar.chirp_rate_hz_per_s();
+    let half_tp = 0.5 * scene.radar.pulse_len_s;
+    let mut data = vec![Complex32::new(0.0, 0.0); grid.n_az * grid.n_rg];
+    data.par_chunks_mut(grid.n_rg)
+        .enumerate()
+        .for_each(|(k, row)| {
+            for target in &targets {
+                let Some((amp, delay_s, carrier_rad)) = pulse_target(scene, &apc_m[k], target)
+                else {
+                    continue;
+                };
+                for (j, sample) in row.iter_mut().enumerate() {
+                    let rel = fast_time_s(&grid, j) - delay_s;
+                    if rel.abs() > half_tp {
+                        continue;
+                    }
+                    let phase = PI * kr * rel * rel + carrier_rad;
+                    let (s, c) = phase.sin_cos();
+                    *sample += Complex32::new((amp * c) as f32, (amp * s) as f32);
+                }
+            }
+        });
+    RawEcho { grid, data }
+}
+
+/// The fast path, used by the pipeline: same samples as [`direct`], by phase recurrence over
+/// the samples under each pulse only.
+pub fn synthesize(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
+    let grid = scene.data_grid();
+    check_track(scene, &grid, apc_m);
+    let targets = echo_targets(scene);
+    let kr = scene.radar.chirp_rate_hz_per_s();
+    let half_tp = 0.5 * scene.radar.pulse_len_s;
+    let dt = 1.0 / grid.sample_rate_hz;
+    let n_rg = grid.n_rg;
+    let mut data = vec![Complex32::new(0.0, 0.0); grid.n_az * n_rg];
+    data.par_chunks_mut(n_rg).enumerate().for_each_init(
+        || vec![Complex::<f64>::new(0.0, 0.0); n_rg],
+        |acc, (k, row)| {
+            acc.iter_mut().for_each(|a| *a = Complex::new(0.0, 0.0));
+            for target in &targets {
+                let Some((amp, delay_s, carrier_rad)) = pulse_target(scene, &apc_m[k], target)
+                else {
+                    continue;
+                };
+                // Sample indices with |τ_j − 2R/c| ≤ Tp/2: a contiguous run. Estimate its ends,
+                // then settle each by one step with the same test `direct` applies.
+                let inside = |j: usize| (fast_time_s(&grid, j) - delay_s).abs() <= half_tp;
+                let to_index = |tau: f64| (tau - grid.fast_time_start_s) * grid.sample_rate_hz;
+                let last = n_rg as f64 - 1.0;
+                let mut j_lo = to_index(delay_s - half_tp).ceil().clamp(0.0, last) as usize;
+                let mut j_hi = to_index(delay_s + half_tp).floor().clamp(0.0, last) as usize;
+                if j_lo > 0 && inside(j_lo - 1) {
+                    j_lo -= 1;
+                }
+                if !inside(j_lo) {
+                    j_lo += 1;
+                }
+                if j_hi + 1 < n_rg && inside(j_hi + 1) {
+                    j_hi += 1;
+                }
+                if j_hi > 0 && !inside(j_hi) {
+                    j_hi -= 1;
+                }
+                if j_lo > j_hi || !inside(j_lo) || !inside(j_hi) {
+                    continue;
+                }
+                let rel0 = fast_time_s(&grid, j_lo) - delay_s;
+                // φ(m) = π Kr (rel0 + m dt)² + carrier: a quadratic in m, so its complex
+                // exponential obeys z_{m+1} = z_m w_m, w_{m+1} = w_m q.
+                let phase0 = PI * kr * rel0 * rel0 + carrier_rad;
+                let mut z = Complex::from_polar(amp, phase0);
+                let mut w = Complex::from_polar(1.0, PI * kr * (2.0 * rel0 * dt + dt * dt));
+                let q = Complex::from_polar(1.0, 2.0 * PI * kr * dt * dt);
+                for a in &mut acc[j_lo..=j_hi] {
+                    *a += z;
+                    z *= w;
+                    w *= q;
+                }
+            }
+            for (out, a) in row.iter_mut().zip(acc.iter()) {
+                *out = Complex32::new(a.re as f32, a.im as f32);
+            }
+        },
+    );
+    RawEcho { grid, data }
+}
+
+/// Adds complex white Gaussian noise of power `10^(−snr_db/10)` per sample (MODEL.md §3), from
+/// a generator seeded by `seed` with one stream per pulse, so the result does not depend on the
+/// thread count.
+pub fn add_noise(echo: &mut RawEcho, snr_db: f64, seed: u64) {
+    let sigma = (10f64.powf(-snr_db / 10.0) / 2.0).sqrt();
+    let n_rg = echo.grid.n_rg;
+    echo.data
+        .par_chunks_mut(n_rg)
+        .enumerate()
+        .for_each(|(k, row)| {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x6563_686f_6e6f_6973);
+            rng.set_stream(k as u64);
+            for s in row.iter_mut() {
+                let re: f64 = StandardNormal.sample(&mut rng);
+                let im: f64 = StandardNormal.sample(&mut rng);
+                *s += Complex32::new((sigma * re) as f32, (sigma * im) as f32);
+            }
+        });
+}

@@ -1,0 +1,131 @@
+//! # Range compression
+//!
+//! Matched filtering in the range-frequency domain, `H(f_τ) = W_r(f_τ / B) · conj(FFT(replica))`
+//! (MODEL.md §7 step 1; Cumming & Wong §3.4, "option 2": the filter is the conjugate spectrum of
+//! the time-reversed replica's conjugate, i.e. of the replica itself).
+//!
+//! **Equalisation.** A finite chirp's spectrum `S(f)` is not flat: its Fresnel ripple, a few
+//! tenths of a dB across the band and −6 dB in `|S|²` at the band edges for `B·Tp = 750`,
+//! multiplies the window in the plain matched filter's output `W |S|²`. That widens the uniform
+//! IRW by 0.9 % and lifts a −35 dB Taylor's PSLR to −33.9 dB. The default
+//! [`RangeFilter::Equalised`] therefore divides by `|S(f)|²` (normalised to its in-band mean)
+//! inside the band, so the compressed spectrum is `W` and the response is the window's own;
+//! [`RangeFilter::Matched`] is MODEL.md's plain form, kept for comparison (it maximises SNR).
+//!
+//! The replica is the transmitted chirp `exp(jπ Kr τ²)`, `|τ| ≤ Tp/2`, sampled on the echo's
+//! own sample clock and centred on index 0 (negative times wrapped to the end), so a target at
+//! delay `τd` compresses to fast time `τd` with no bulk shift.
+//!
+//! The output stays in the range-frequency domain, `[n_az][n_rg]`: the first-order MoCo and the
+//! range-Doppler focuser both work there, and it is computed once and shared by every strategy.
+//! No scale is applied here; the range IFFT that follows divides by `n_rg`.
+
+use super::fft::{FftPair, bin_frequency_hz, fft_rows};
+use crate::echo::RawEcho;
+use crate::scene::{DataGrid, Radar};
+use crate::window::Window;
+use num_complex::{Complex, Complex32};
+use rayon::prelude::*;
+use rustfft::FftPlanner;
+use std::f64::consts::PI;
+
+pub use crate::scene::RangeFilter;
+
+/// Range-compressed data in the range-frequency domain: `[n_az][n_rg]`, bin `j` at
+/// `bin_frequency_hz(j, n_rg, fs)`.
+#[derive(Debug, Clone)]
+pub struct RangeSpectrum {
+    pub grid: DataGrid,
+    pub data: Vec<Complex32>,
+}
+
+/// The range reference filter on an `n_rg`-point grid: `W_r(f/B) · conj(S(f))`, and for
+/// [`RangeFilter::Equalised`] divided by `|S(f)|² / mean |S|²` as well, so that the compressed
+/// spectrum is exactly the window over the band.
+pub fn matched_filter(
+    radar: &Radar,
+    window: &Window,
+    filter: RangeFilter,
+    grid: &DataGrid,
+    planner: &mut FftPlanner<f32>,
+) -> Vec<Complex32> {
+    let n = grid.n_rg;
+    let fs = grid.sample_rate_hz;
+    let kr = radar.chirp_rate_hz_per_s();
+    let half_tp = 0.5 * radar.pulse_len_s;
+    let mut replica = vec![Complex32::new(0.0, 0.0); n];
+    let half_len = (half_tp * fs).floor() as isize;
+    for m in -half_len..=half_len {
+        let tau = m as f64 / fs;
+        if tau.abs() > half_tp {
+            continue;
+        }
+        let z = Complex::<f64>::from_polar(1.0, PI * kr * tau * tau);
+        let idx = m.rem_euclid(n as isize) as usize;
+        replica[idx] += Complex32::new(z.re as f32, z.im as f32);
+    }
+    let fft = planner.plan_fft_forward(n);
+    fft.process(&mut replica);
+    let in_band: Vec<f64> = (0..n)
+        .map(|j| window.weight(bin_frequency_hz(j, n, fs) / radar.bandwidth_hz))
+        .collect();
+    // Mean in-band energy of the replica spectrum: the scale of the equalised filter, and a
+    // floor so that no bin is divided by almost nothing.
+    let (sum, count) = replica
+        .iter()
+        .zip(&in_band)
+        .filter(|(_, w)| **w > 0.0)
+        .fold((0.0f64, 0usize), |(s, c), (r, _)| {
+            (s + r.norm_sqr() as f64, c + 1)
+        });
+    let mean_energy = if count > 0 { sum / count as f64 } else { 1.0 };
+    replica
+        .iter()
+        .zip(&in_band)
+        .map(|(r, &w)| {
+            if w == 0.0 {
+                return Complex32::new(0.0, 0.0);
+            }
+            let gain = match filter {
+                RangeFilter::Matched => 1.0,
+                RangeFilter::Equalised => {
+                    mean_energy / (r.norm_sqr() as f64).max(1e-3 * mean_energy)
+                }
+            };
+            r.conj() * (w * gain) as f32
+        })
+        .collect()
+}
+
+/// Range-compresses raw data: range FFT per pulse, times the matched filter.
+pub fn compress(
+    echo: &RawEcho,
+    radar: &Radar,
+    window: &Window,
+    range_filter: RangeFilter,
+    planner: &mut FftPlanner<f32>,
+) -> RangeSpectrum {
+    let grid = echo.grid;
+    let filter = matched_filter(radar, window, range_filter, &grid, planner);
+    let fft = FftPair::new(planner, grid.n_rg);
+    let mut data = echo.data.clone();
+    fft_rows(&mut data, &fft.forward);
+    data.par_chunks_mut(grid.n_rg).for_each(|row| {
+        for (s, h) in row.iter_mut().zip(&filter) {
+            *s *= h;
+        }
+    });
+    RangeSpectrum { grid, data }
+}
+
+/// Back to fast time: range IFFT per pulse, scaled by `1 / n_rg` so that the round trip is the
+/// identity. Returns `[n_az][n_rg]` compressed pulses.
+pub fn to_fast_time(spectrum: &RangeSpectrum, planner: &mut FftPlanner<f32>) -> Vec<Complex32> {
+    let n = spectrum.grid.n_rg;
+    let fft = FftPair::new(planner, n);
+    let mut data = spectrum.data.clone();
+    fft_rows(&mut data, &fft.inverse);
+    let scale = 1.0 / n as f32;
+    data.par_iter_mut().for_each(|s| *s *= scale);
+    data
+}

@@ -1,0 +1,943 @@
+//! # Navigation strategies: the track motion compensation believes
+//!
+//! Each strategy turns the sensor log into an estimated APC track at the pulse times
+//! (MODEL.md §5). Focusing never sees the truth, except in the `truth` strategy.
+//!
+//! | name | estimated track |
+//! |---|---|
+//! | `none` | the nominal straight track `(v t, 0, H)` |
+//! | `imu` | the IMU positions, cubic-interpolated to the pulse times |
+//! | `geostar` | GEOSTAR x and y and the altimeter z, each cubic-interpolated |
+//! | `imu+geostar` | the seed paper's eqs. 9–10: IMU plus a least-squares polynomial fit of the aid − IMU differences |
+//! | `truth` | the true track |
+//!
+//! ## The least-squares fusion (seed paper eqs. 9–10, MODEL.md §1)
+//! At every GEOSTAR epoch the difference `GEOSTAR − IMU` (IMU interpolated to the epoch) is
+//! `−e_sys − e_rand + n_g` on x and y; the altimeter gives the same on z. Each axis is fitted by
+//! a polynomial of `degree`, which estimates `−e_sys`; adding it to the IMU track removes the
+//! drift. What is left is `e_rand` minus its polynomial projection plus the fit's own noise,
+//! whose variance at time `t` is `σ² x(t)ᵀ (XᵀX)⁻¹ x(t)` ([`ls_leverage`]).
+//!
+//! Numerics: time is mapped to `u ∈ [−1, 1]` over the epoch span and the basis is Legendre
+//! polynomials in `u`, solved by Householder QR (nalgebra). Raw monomials in `t` up to 30 s would
+//! make `XᵀX` span ~10⁶ per degree and square the condition number.
+//!
+//! ## References
+//! - Seed paper (MODEL.md §1), eqs. 7–10.
+//! - Golub & Van Loan, *Matrix Computations*, §5.3 (least squares by QR).
+
+use crate::sensors::NavLog;
+use crate::trajectory::{
+    Track, TrajectoryError, TrueTrajectory, interpolate_cubic, interpolate_cubic_scalar,
+    nominal_position_m,
+};
+use nalgebra::{DMatrix, DVector};
+use std::fmt;
+use std::str::FromStr;
+
+/// A navigation strategy (MODEL.md §5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Strategy {
+    None,
+    Imu,
+    Geostar,
+    ImuGeostar,
+    Truth,
+}
+
+impl Strategy {
+    pub const ALL: [Strategy; 5] = [
+        Strategy::None,
+        Strategy::Imu,
+        Strategy::Geostar,
+        Strategy::ImuGeostar,
+        Strategy::Truth,
+    ];
+
+    /// The name used in scene files and reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Strategy::None => "none",
+            Strategy::Imu => "imu",
+            Strategy::Geostar => "geostar",
+            Strategy::ImuGeostar => "imu+geostar",
+            Strategy::Truth => "truth",
+        }
+    }
+}
+
+impl fmt::Display for Strategy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An unknown strategy name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown navigation strategy {0:?}: use one of none, imu, geostar, imu+geostar, truth")]
+pub struct StrategyParseError(pub String);
+
+impl FromStr for Strategy {
+    type Err = StrategyParseError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let key = s.trim().to_ascii_lowercase();
+        Strategy::ALL
+            .into_iter()
+            .find(|st| st.name() == key)
+            .ok_or_else(|| StrategyParseError(s.to_string()))
+    }
+}
+
+/// The least-squares estimate of the IMU's systematic error, per axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitReport {
+    pub degree: usize,
+    /// Estimated IMU systematic error `ê_sys(t) = Σ_k c_k t^k` per axis x, y, z, with `t` in
+    /// seconds and `c_k` in m/s^k (lowest power first). For the seed scenario the y row should
+    /// come out near `[0, 0.1, 0.01]`. Reporting only: the track uses the Legendre form below.
+    pub coefficients_m: [Vec<f64>; 3],
+    /// Centre and half-span of the epoch times per axis, s: `u = (t − centre) / half_span`.
+    pub time_centre_s: [f64; 3],
+    pub time_half_span_s: [f64; 3],
+    /// Legendre coefficients in `u` of the fitted *correction* (aid − IMU) per axis, m.
+    pub legendre_m: [Vec<f64>; 3],
+    /// Number of epochs fitted per axis.
+    pub epochs: [usize; 3],
+    /// RMS of the fit residuals per axis, m (≈ the aid's noise σ when the model holds).
+    pub residual_rms_m: [f64; 3],
+}
+
+/// A strategy's track at the pulse times.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EstimatedTrack {
+    pub strategy: String,
+    pub track: Track,
+    pub fit: Option<FitReport>,
+}
+
+/// Why an estimate could not be formed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FusionError {
+    #[error(
+        "the {axis} fit has {epochs} {sensor} epochs, but fusion.degree = {degree} needs at \
+         least {needed}: lower fusion.degree or raise {rate_key} (or fly longer)"
+    )]
+    TooFewEpochs {
+        axis: &'static str,
+        sensor: &'static str,
+        rate_key: &'static str,
+        epochs: usize,
+        degree: usize,
+        needed: usize,
+    },
+    #[error("inconsistent navigation log: {0}")]
+    InconsistentLog(String),
+    #[error("strategy \"truth\" needs the true trajectory, but none was given")]
+    MissingTruth,
+    #[error("the {what} has no samples: check its rate and the flight duration")]
+    NoSamples { what: &'static str },
+    #[error("interpolating the {what}: {source}")]
+    Interpolation {
+        what: &'static str,
+        source: TrajectoryError,
+    },
+    #[error(
+        "tracks differ: estimate has {n_est} samples, truth {n_truth}; sample both at the pulse times"
+    )]
+    TrackMismatch { n_est: usize, n_truth: usize },
+    #[error(
+        "reference range r_ref = {r_ref_m} m must exceed the altitude {altitude_m} m for a \
+         broadside target on the ground"
+    )]
+    RangeBelowAltitude { r_ref_m: f64, altitude_m: f64 },
+}
+
+fn interp(
+    what: &'static str,
+    t: &[f64],
+    y: &[f64],
+    t_eval: &[f64],
+) -> Result<Vec<f64>, FusionError> {
+    if t.is_empty() {
+        return Err(FusionError::NoSamples { what });
+    }
+    interpolate_cubic_scalar(t, y, t_eval)
+        .map_err(|source| FusionError::Interpolation { what, source })
+}
+
+/// Estimates the track a strategy believes, at `pulse_t_s` (MODEL.md §5).
+///
+/// `truth` is read only by [`Strategy::Truth`]; `degree` only by [`Strategy::ImuGeostar`].
+pub fn estimate(
+    strategy: Strategy,
+    nav: &NavLog,
+    truth: Option<&TrueTrajectory>,
+    pulse_t_s: &[f64],
+    speed_mps: f64,
+    altitude_m: f64,
+    degree: usize,
+) -> Result<EstimatedTrack, FusionError> {
+    let mut fit = None;
+    let track = match strategy {
+        Strategy::None => Track {
+            t_s: pulse_t_s.to_vec(),
+            position_m: pulse_t_s
+                .iter()
+                .map(|&t| nominal_position_m(t, speed_mps, altitude_m))
+                .collect(),
+        },
+        Strategy::Truth => truth.ok_or(FusionError::MissingTruth)?.sample(pulse_t_s),
+        Strategy::Imu => imu_at(nav, pulse_t_s)?,
+        Strategy::Geostar => {
+            let gx: Vec<f64> = nav.geostar_xy_m.iter().map(|p| p[0]).collect();
+            let gy: Vec<f64> = nav.geostar_xy_m.iter().map(|p| p[1]).collect();
+            let x = interp("GEOSTAR x", &nav.geostar_t_s, &gx, pulse_t_s)?;
+            let y = interp("GEOSTAR y", &nav.geostar_t_s, &gy, pulse_t_s)?;
+            let z = interp(
+                "altimeter",
+                &nav.altimeter_t_s,
+                &nav.altimeter_z_m,
+                pulse_t_s,
+            )?;
+            Track {
+                t_s: pulse_t_s.to_vec(),
+                position_m: (0..pulse_t_s.len()).map(|i| [x[i], y[i], z[i]]).collect(),
+            }
+        }
+        Strategy::ImuGeostar => {
+            let (corrected, report) = imu_geostar(nav, pulse_t_s, degree)?;
+            fit = Some(report);
+            corrected
+        }
+    };
+    Ok(EstimatedTrack {
+        strategy: strategy.name().to_string(),
+        track,
+        fit,
+    })
+}
+
+fn imu_at(nav: &NavLog, t_s: &[f64]) -> Result<Track, FusionError> {
+    if nav.imu.t_s.is_empty() {
+        return Err(FusionError::NoSamples { what: "IMU" });
+    }
+    interpolate_cubic(&nav.imu, t_s).map_err(|source| FusionError::Interpolation {
+        what: "IMU",
+        source,
+    })
+}
+
+/// The seed paper's fusion (eqs. 9–10): IMU + LS polynomial of (aid − IMU), axis by axis.
+fn imu_geostar(
+    nav: &NavLog,
+    pulse_t_s: &[f64],
+    degree: usize,
+) -> Result<(Track, FitReport), FusionError> {
+    if nav.geostar_xy_m.len() != nav.geostar_t_s.len()
+        || nav.altimeter_z_m.len() != nav.altimeter_t_s.len()
+    {
+        return Err(FusionError::InconsistentLog(format!(
+            "{} GEOSTAR times for {} fixes, {} altimeter times for {} heights",
+            nav.geostar_t_s.len(),
+            nav.geostar_xy_m.len(),
+            nav.altimeter_t_s.len(),
+            nav.altimeter_z_m.len()
+        )));
+    }
+    let needed = degree + 1;
+    for (axis, sensor, rate_key, epochs) in [
+        ("x/y", "GEOSTAR", "geostar.rate_hz", nav.geostar_t_s.len()),
+        (
+            "z",
+            "altimeter",
+            "altimeter.rate_hz",
+            nav.altimeter_t_s.len(),
+        ),
+    ] {
+        if epochs < needed {
+            return Err(FusionError::TooFewEpochs {
+                axis,
+                sensor,
+                rate_key,
+                epochs,
+                degree,
+                needed,
+            });
+        }
+    }
+    let imu_g = imu_at(nav, &nav.geostar_t_s)?;
+    let imu_a = imu_at(nav, &nav.altimeter_t_s)?;
+    let diffs: [(Vec<f64>, &[f64]); 3] = [
+        (
+            (0..nav.geostar_t_s.len())
+                .map(|i| nav.geostar_xy_m[i][0] - imu_g.position_m[i][0])
+                .collect(),
+            &nav.geostar_t_s,
+        ),
+        (
+            (0..nav.geostar_t_s.len())
+                .map(|i| nav.geostar_xy_m[i][1] - imu_g.position_m[i][1])
+                .collect(),
+            &nav.geostar_t_s,
+        ),
+        (
+            (0..nav.altimeter_t_s.len())
+                .map(|i| nav.altimeter_z_m[i] - imu_a.position_m[i][2])
+                .collect(),
+            &nav.altimeter_t_s,
+        ),
+    ];
+    let mut corrected = imu_at(nav, pulse_t_s)?;
+    let mut report = FitReport {
+        degree,
+        coefficients_m: [vec![], vec![], vec![]],
+        time_centre_s: [0.0; 3],
+        time_half_span_s: [0.0; 3],
+        legendre_m: [vec![], vec![], vec![]],
+        epochs: [0; 3],
+        residual_rms_m: [0.0; 3],
+    };
+    for (axis, (diff, t_epochs)) in diffs.iter().enumerate() {
+        let fit = PolyFit::new(t_epochs, diff, degree).ok_or(FusionError::TooFewEpochs {
+            axis: ["x", "y", "z"][axis],
+            sensor: if axis == 2 { "altimeter" } else { "GEOSTAR" },
+            rate_key: if axis == 2 {
+                "altimeter.rate_hz"
+            } else {
+                "geostar.rate_hz"
+            },
+            epochs: t_epochs.len(),
+            degree,
+            needed,
+        })?;
+        for (p, &t) in corrected.position_m.iter_mut().zip(pulse_t_s) {
+            p[axis] += fit.eval(t);
+        }
+        // The fit estimates −e_sys; report e_sys itself, in powers of t.
+        report.coefficients_m[axis] = fit.monomials().iter().map(|c| -c).collect();
+        report.time_centre_s[axis] = fit.centre_s;
+        report.time_half_span_s[axis] = fit.half_span_s;
+        report.legendre_m[axis] = fit.coefficients.clone();
+        report.epochs[axis] = t_epochs.len();
+        let ss: f64 = t_epochs
+            .iter()
+            .zip(diff)
+            .map(|(&t, &d)| (d - fit.eval(t)).powi(2))
+            .sum();
+        report.residual_rms_m[axis] = (ss / t_epochs.len() as f64).sqrt();
+    }
+    Ok((corrected, report))
+}
+
+/// The Legendre basis `P_0(u) … P_degree(u)` by Bonnet's recurrence.
+fn legendre(u: f64, degree: usize) -> Vec<f64> {
+    let mut p = Vec::with_capacity(degree + 1);
+    p.push(1.0);
+    if degree >= 1 {
+        p.push(u);
+    }
+    for k in 1..degree {
+        let kf = k as f64;
+        p.push(((2.0 * kf + 1.0) * u * p[k] - kf * p[k - 1]) / (kf + 1.0));
+    }
+    p
+}
+
+/// Time scaling onto `u ∈ [−1, 1]` over the epoch span.
+fn time_scale(t_s: &[f64]) -> (f64, f64) {
+    let lo = t_s.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = t_s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let half = 0.5 * (hi - lo);
+    (0.5 * (hi + lo), if half > 0.0 { half } else { 1.0 })
+}
+
+/// The design matrix of Legendre polynomials in scaled time, and its QR factor R.
+fn design(t_s: &[f64], degree: usize, centre_s: f64, half_span_s: f64) -> DMatrix<f64> {
+    let n = t_s.len();
+    DMatrix::from_fn(n, degree + 1, |i, k| {
+        legendre((t_s[i] - centre_s) / half_span_s, degree)[k]
+    })
+}
+
+/// A least-squares polynomial in Legendre form over scaled time.
+struct PolyFit {
+    centre_s: f64,
+    half_span_s: f64,
+    coefficients: Vec<f64>,
+}
+
+impl PolyFit {
+    /// `None` if the fit is not identifiable (fewer epochs than coefficients, or repeated or
+    /// non-finite times making R singular).
+    fn new(t_s: &[f64], y: &[f64], degree: usize) -> Option<Self> {
+        let n_coef = degree + 1;
+        if t_s.len() < n_coef || t_s.len() != y.len() {
+            return None;
+        }
+        let (centre_s, half_span_s) = time_scale(t_s);
+        let x = design(t_s, degree, centre_s, half_span_s);
+        let qr = x.qr();
+        let qty = qr.q().transpose() * DVector::from_column_slice(y);
+        let r = qr.r();
+        let coef = r.solve_upper_triangular(&qty)?;
+        if coef.iter().any(|c| !c.is_finite()) {
+            return None;
+        }
+        Some(Self {
+            centre_s,
+            half_span_s,
+            coefficients: coef.iter().copied().collect(),
+        })
+    }
+
+    fn eval(&self, t_s: f64) -> f64 {
+        let u = (t_s - self.centre_s) / self.half_span_s;
+        legendre(u, self.coefficients.len() - 1)
+            .iter()
+            .zip(&self.coefficients)
+            .map(|(p, c)| p * c)
+            .sum()
+    }
+
+    /// The same polynomial in powers of unscaled `t` (lowest first), for reporting.
+    fn monomials(&self) -> Vec<f64> {
+        let degree = self.coefficients.len() - 1;
+        // Legendre recurrence carried out on coefficient vectors of polynomials in t,
+        // with u(t) = (t − c) / s.
+        let u = [-self.centre_s / self.half_span_s, 1.0 / self.half_span_s];
+        let mul_u = |p: &[f64]| {
+            let mut out = vec![0.0; p.len() + 1];
+            for (i, &c) in p.iter().enumerate() {
+                out[i] += c * u[0];
+                out[i + 1] += c * u[1];
+            }
+            out
+        };
+        let mut basis: Vec<Vec<f64>> = vec![vec![1.0]];
+        if degree >= 1 {
+            basis.push(u.to_vec());
+        }
+        for k in 1..degree {
+            let kf = k as f64;
+            let up = mul_u(&basis[k]);
+            let next: Vec<f64> = (0..k + 2)
+                .map(|i| {
+                    let prev = basis[k - 1].get(i).copied().unwrap_or(0.0);
+                    ((2.0 * kf + 1.0) * up[i] - kf * prev) / (kf + 1.0)
+                })
+                .collect();
+            basis.push(next);
+        }
+        let mut out = vec![0.0; degree + 1];
+        for (a, p) in self.coefficients.iter().zip(&basis) {
+            for (i, &c) in p.iter().enumerate() {
+                out[i] += a * c;
+            }
+        }
+        out
+    }
+}
+
+/// Leverage `x(t)ᵀ (XᵀX)⁻¹ x(t)` of a degree-`degree` LS polynomial fit on `epochs_t_s`, at each
+/// of `eval_t_s`: the fit's variance at `t` per unit noise variance. Basis-invariant, so it is
+/// computed in the well-conditioned Legendre basis as `|R⁻ᵀ x(t)|²`.
+///
+/// `None` if the fit is not identifiable (fewer epochs than coefficients, repeated times).
+pub fn ls_leverage(epochs_t_s: &[f64], degree: usize, eval_t_s: &[f64]) -> Option<Vec<f64>> {
+    if epochs_t_s.len() <= degree {
+        return None;
+    }
+    let (c, s) = time_scale(epochs_t_s);
+    let r = design(epochs_t_s, degree, c, s).qr().r();
+    let rt = r.transpose();
+    eval_t_s
+        .iter()
+        .map(|&t| {
+            let x = DVector::from_vec(legendre((t - c) / s, degree));
+            let z = rt.solve_lower_triangular(&x)?;
+            let lev = z.norm_squared();
+            lev.is_finite().then_some(lev)
+        })
+        .collect()
+}
+
+/// Theoretical RMS over `eval_t_s` of an LS polynomial fit's error to white noise of
+/// `variance_m2`: `sqrt(σ² · mean_t x(t)ᵀ(XᵀX)⁻¹x(t))`.
+///
+/// Returns `+∞` when the fit is not identifiable (its variance is unbounded) and NaN when
+/// `eval_t_s` is empty.
+pub fn ls_theory_rms_m(
+    epochs_t_s: &[f64],
+    degree: usize,
+    variance_m2: f64,
+    eval_t_s: &[f64],
+) -> f64 {
+    match ls_leverage(epochs_t_s, degree, eval_t_s) {
+        None => f64::INFINITY,
+        Some(lev) => (variance_m2 * lev.iter().sum::<f64>() / lev.len() as f64).sqrt(),
+    }
+}
+
+/// RMS navigation errors of a track against the truth at the same times, m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NavRms {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    /// RMS of the exact LOS error `|P̂ − T| − |P − T|` to a broadside ground target at the
+    /// reference range (MODEL.md §6).
+    pub los: f64,
+}
+
+/// RMS of `estimate − truth` per axis, and of the LOS error at `r_ref_m` for the broadside
+/// target `T = (v t, sqrt(r_ref² − H²), 0)` (MODEL.md §6).
+///
+/// Takes `speed_mps` as well as the brief's arguments because `T` follows the nominal track.
+pub fn nav_rms(
+    estimate: &Track,
+    truth: &Track,
+    r_ref_m: f64,
+    speed_mps: f64,
+    altitude_m: f64,
+) -> Result<NavRms, FusionError> {
+    let n = estimate.position_m.len();
+    if n != truth.position_m.len() || n != truth.t_s.len() {
+        return Err(FusionError::TrackMismatch {
+            n_est: n,
+            n_truth: truth.position_m.len(),
+        });
+    }
+    if n == 0 {
+        return Err(FusionError::NoSamples {
+            what: "estimated track",
+        });
+    }
+    if r_ref_m.is_nan() || r_ref_m <= altitude_m.abs() {
+        return Err(FusionError::RangeBelowAltitude {
+            r_ref_m,
+            altitude_m,
+        });
+    }
+    let ground_y_m = (r_ref_m * r_ref_m - altitude_m * altitude_m).sqrt();
+    let mut ss = [0.0; 4];
+    for i in 0..n {
+        let (e, p) = (estimate.position_m[i], truth.position_m[i]);
+        let target = [speed_mps * truth.t_s[i], ground_y_m, 0.0];
+        let dist = |q: [f64; 3]| {
+            ((q[0] - target[0]).powi(2) + (q[1] - target[1]).powi(2) + (q[2] - target[2]).powi(2))
+                .sqrt()
+        };
+        for axis in 0..3 {
+            ss[axis] += (e[axis] - p[axis]).powi(2);
+        }
+        ss[3] += (dist(e) - dist(p)).powi(2);
+    }
+    let rms = |s: f64| (s / n as f64).sqrt();
+    Ok(NavRms {
+        x: rms(ss[0]),
+        y: rms(ss[1]),
+        z: rms(ss[2]),
+        los: rms(ss[3]),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensors::{AltimeterConfig, GeostarConfig, ImuConfig, RandomKind, simulate};
+    use crate::trajectory::{MotionModel, Sinusoid, pulse_times_s};
+    use rayon::prelude::*;
+    use std::sync::OnceLock;
+
+    // The seed scenario (MODEL.md §1, §9).
+    const DURATION_S: f64 = 30.0;
+    const SPEED_MPS: f64 = 150.0;
+    const ALTITUDE_M: f64 = 5000.0;
+    const PRF_HZ: f64 = 600.0;
+    const R_REF_M: f64 = 10_000.0;
+    const GEOSTAR_VAR_M2: f64 = 10.0;
+    const IMU_RANDOM_STD_M: f64 = 0.1;
+    const IMU_CORRELATION_S: f64 = 10.0;
+    const DEGREE: usize = 2;
+    const N_SEEDS: u64 = 1000;
+
+    fn seed_truth() -> TrueTrajectory {
+        let model = MotionModel {
+            cross_track: vec![
+                Sinusoid {
+                    amplitude_m: 3.0,
+                    frequency_hz: 0.1,
+                    phase_rad: 0.0,
+                },
+                Sinusoid {
+                    amplitude_m: 2.0,
+                    frequency_hz: 0.4,
+                    phase_rad: 0.0,
+                },
+            ],
+            ..MotionModel::default()
+        };
+        TrueTrajectory::new(&model, SPEED_MPS, ALTITUDE_M, DURATION_S, 0).unwrap()
+    }
+
+    fn seed_configs() -> (ImuConfig, GeostarConfig, AltimeterConfig) {
+        (
+            ImuConfig {
+                rate_hz: 50.0,
+                systematic_m: [[0.0; 3], [0.0, 0.1, 0.01], [0.0; 3]],
+                random_std_m: IMU_RANDOM_STD_M,
+                random_kind: RandomKind::GaussMarkov,
+                random_correlation_s: IMU_CORRELATION_S,
+            },
+            GeostarConfig {
+                rate_hz: 5.0,
+                variance_m2: GEOSTAR_VAR_M2,
+            },
+            AltimeterConfig {
+                rate_hz: 5.0,
+                std_m: 1.0,
+            },
+        )
+    }
+
+    fn pulses() -> Vec<f64> {
+        pulse_times_s((DURATION_S * PRF_HZ) as usize + 1, PRF_HZ)
+    }
+
+    fn geostar_epochs() -> Vec<f64> {
+        crate::sensors::sample_times_s(DURATION_S, 5.0)
+    }
+
+    fn run(strategy: Strategy, nav: &NavLog, truth: &TrueTrajectory, t: &[f64]) -> EstimatedTrack {
+        estimate(strategy, nav, Some(truth), t, SPEED_MPS, ALTITUDE_M, DEGREE).unwrap()
+    }
+
+    /// Per seed: (imu y MS, fused y MS, fused y error at t = 0, 15, 30 s).
+    struct Mc {
+        imu_ms: Vec<f64>,
+        fused_ms: Vec<f64>,
+        fused_err: Vec<[f64; 3]>,
+    }
+
+    fn monte_carlo() -> &'static Mc {
+        static MC: OnceLock<Mc> = OnceLock::new();
+        MC.get_or_init(|| {
+            let truth = seed_truth();
+            let (imu, g, a) = seed_configs();
+            let t = pulses();
+            let true_track = truth.sample(&t);
+            let mid = t.len() / 2;
+            let last = t.len() - 1;
+            let rows: Vec<(f64, f64, [f64; 3])> = (0..N_SEEDS)
+                .into_par_iter()
+                .map(|seed| {
+                    let nav = simulate(&truth, DURATION_S, &imu, &g, &a, seed).unwrap();
+                    let e_imu = run(Strategy::Imu, &nav, &truth, &t);
+                    let e_fused = run(Strategy::ImuGeostar, &nav, &truth, &t);
+                    let r_imu =
+                        nav_rms(&e_imu.track, &true_track, R_REF_M, SPEED_MPS, ALTITUDE_M).unwrap();
+                    let r_fused =
+                        nav_rms(&e_fused.track, &true_track, R_REF_M, SPEED_MPS, ALTITUDE_M)
+                            .unwrap();
+                    let err =
+                        |i: usize| e_fused.track.position_m[i][1] - true_track.position_m[i][1];
+                    (
+                        r_imu.y.powi(2),
+                        r_fused.y.powi(2),
+                        [err(0), err(mid), err(last)],
+                    )
+                })
+                .collect();
+            Mc {
+                imu_ms: rows.iter().map(|r| r.0).collect(),
+                fused_ms: rows.iter().map(|r| r.1).collect(),
+                fused_err: rows.iter().map(|r| r.2).collect(),
+            }
+        })
+    }
+
+    fn mean(v: &[f64]) -> f64 {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+
+    /// Exact variance at each `eval` time of a stationary Gauss-Markov error minus its own LS
+    /// polynomial projection on `epochs`: `K(t,t) − 2 w(t)ᵀk(t) + w(t)ᵀ K w(t)` with
+    /// `w(t) = X (XᵀX)⁻¹ x(t)` the fit's evaluation weights.
+    fn gm_residual_variance(epochs: &[f64], eval: &[f64], std_m: f64, tau_s: f64) -> Vec<f64> {
+        let (c, s) = time_scale(epochs);
+        let x = design(epochs, DEGREE, c, s);
+        let a = (x.transpose() * &x).try_inverse().unwrap();
+        let g = &x * &a; // n × p: w(t) = G x(t)
+        let k = DMatrix::from_fn(epochs.len(), epochs.len(), |i, j| {
+            std_m * std_m * (-(epochs[i] - epochs[j]).abs() / tau_s).exp()
+        });
+        let gkg = g.transpose() * &k * &g;
+        eval.iter()
+            .map(|&t| {
+                let xt = DVector::from_vec(legendre((t - c) / s, DEGREE));
+                let kt = DVector::from_iterator(
+                    epochs.len(),
+                    epochs
+                        .iter()
+                        .map(|&e| std_m * std_m * (-(t - e).abs() / tau_s).exp()),
+                );
+                let cross = (g.transpose() * kt).dot(&xt);
+                std_m * std_m - 2.0 * cross + (xt.transpose() * &gkg * &xt)[(0, 0)]
+            })
+            .collect()
+    }
+
+    /// Test 1: the same seed reproduces everything; another seed does not.
+    #[test]
+    fn same_seed_same_results_other_seed_differs() {
+        let truth = seed_truth();
+        let (imu, g, a) = seed_configs();
+        let t = pulses();
+        let nav1 = simulate(&truth, DURATION_S, &imu, &g, &a, 42).unwrap();
+        let nav2 = simulate(&truth, DURATION_S, &imu, &g, &a, 42).unwrap();
+        let nav3 = simulate(&truth, DURATION_S, &imu, &g, &a, 43).unwrap();
+        assert_eq!(nav1, nav2);
+        assert_ne!(nav1.imu, nav3.imu);
+        assert_ne!(nav1.geostar_xy_m, nav3.geostar_xy_m);
+        assert_ne!(nav1.altimeter_z_m, nav3.altimeter_z_m);
+        for st in Strategy::ALL {
+            let e1 = run(st, &nav1, &truth, &t);
+            let e2 = run(st, &nav2, &truth, &t);
+            let e3 = run(st, &nav3, &truth, &t);
+            assert_eq!(e1, e2, "strategy {st} is not reproducible");
+            let random = !matches!(st, Strategy::None | Strategy::Truth);
+            assert_eq!(e1 != e3, random, "strategy {st}: seed dependence is wrong");
+        }
+    }
+
+    /// Test 2: IMU-only cross-track RMS is the systematic drift's RMS (with the GM variance).
+    #[test]
+    fn imu_only_rms_is_the_drift_rms() {
+        let t = pulses();
+        let drift_ms = mean(
+            &t.iter()
+                .map(|&t| (0.1 * t + 0.01 * t * t).powi(2))
+                .collect::<Vec<_>>(),
+        );
+        // The GM error is independent of the drift and adds its variance.
+        let expected = (drift_ms + IMU_RANDOM_STD_M.powi(2)).sqrt();
+        let mc = monte_carlo();
+        let measured = mean(&mc.imu_ms).sqrt();
+        println!(
+            "imu cross-track RMS over {N_SEEDS} seeds: {measured:.4} m; analytic drift RMS \
+             {:.4} m, with GM {expected:.4} m (MODEL.md §9 says 5.7 m)",
+            drift_ms.sqrt()
+        );
+        assert!(
+            (measured - expected).abs() < 0.02 * expected,
+            "imu RMS {measured:.4} m, expected {expected:.4} m ± 2 %"
+        );
+    }
+
+    /// Test 3: IMU+GEOSTAR cross-track RMS and pointwise std against LS theory.
+    #[test]
+    fn imu_geostar_rms_and_std_follow_the_leverage_formula() {
+        let t = pulses();
+        let epochs = geostar_epochs();
+        let ls_rms = ls_theory_rms_m(&epochs, DEGREE, GEOSTAR_VAR_M2, &t);
+        let brief_expected = (ls_rms.powi(2) + IMU_RANDOM_STD_M.powi(2)).sqrt();
+        // Exact: LS noise plus the part of the GM error the quadratic does not absorb.
+        let gm_res = gm_residual_variance(&epochs, &t, IMU_RANDOM_STD_M, IMU_CORRELATION_S);
+        let exact = (ls_rms.powi(2) + mean(&gm_res)).sqrt();
+        let mc = monte_carlo();
+        let measured = mean(&mc.fused_ms).sqrt();
+        println!(
+            "imu+geostar cross-track RMS over {N_SEEDS} seeds: {measured:.4} m; LS theory \
+             {ls_rms:.4} m; sqrt(ls² + σ_rand²) = {brief_expected:.4} m; exact with GM residual \
+             {exact:.4} m"
+        );
+        assert!(
+            (measured - brief_expected).abs() < 0.10 * brief_expected,
+            "imu+geostar RMS {measured:.4} m, expected {brief_expected:.4} m ± 10 %"
+        );
+        // The per-seed MS is a quadratic form in ~3 Gaussian coefficients: relative std ≈ 0.8,
+        // so the pooled RMS has relative std ≈ 0.4/√N ≈ 1.3 % at N = 1000; allow 4σ.
+        assert!(
+            (measured - exact).abs() < 0.05 * exact,
+            "imu+geostar RMS {measured:.4} m, expected exact theory {exact:.4} m ± 5 %"
+        );
+
+        let eval = [t[0], t[t.len() / 2], t[t.len() - 1]];
+        let lev = ls_leverage(&epochs, DEGREE, &eval).unwrap();
+        let gm_pt = gm_residual_variance(&epochs, &eval, IMU_RANDOM_STD_M, IMU_CORRELATION_S);
+        // Sample std over N seeds has relative std 1/√(2N) ≈ 2.2 %; allow 4σ.
+        let tol = 4.0 / (2.0 * N_SEEDS as f64).sqrt();
+        for (j, label) in ["start", "mid-flight", "end"].iter().enumerate() {
+            let errs: Vec<f64> = mc.fused_err.iter().map(|e| e[j]).collect();
+            let m = mean(&errs);
+            let std = (errs.iter().map(|e| (e - m).powi(2)).sum::<f64>() / (errs.len() - 1) as f64)
+                .sqrt();
+            let ls_std = (GEOSTAR_VAR_M2 * lev[j]).sqrt();
+            let expected = (GEOSTAR_VAR_M2 * lev[j] + gm_pt[j]).sqrt();
+            println!(
+                "fused error std at {label} (t = {:.1} s): {std:.4} m; leverage σ·sqrt(h) = \
+                 {ls_std:.4} m; with GM residual {expected:.4} m",
+                eval[j]
+            );
+            assert!(
+                (std - expected).abs() < tol * expected,
+                "fused error std at {label}: {std:.4} m, expected {expected:.4} m ± {:.1} %",
+                100.0 * tol
+            );
+        }
+    }
+
+    /// Test 4: with noise-free aids and no IMU random error, the fit removes a quadratic drift on
+    /// every axis exactly (up to the spline's O(h⁴) error of the true motion, ~0.03 µm).
+    #[test]
+    fn noise_free_fit_recovers_the_truth() {
+        let truth = seed_truth();
+        let (mut imu, mut g, mut a) = seed_configs();
+        imu.systematic_m = [[1.5, -0.2, 0.003], [0.0, 0.1, 0.01], [-2.0, 0.05, -0.02]];
+        imu.random_std_m = 0.0;
+        g.variance_m2 = 0.0;
+        a.std_m = 0.0;
+        let t = pulses();
+        let nav = simulate(&truth, DURATION_S, &imu, &g, &a, 9).unwrap();
+        let est = run(Strategy::ImuGeostar, &nav, &truth, &t);
+        let true_track = truth.sample(&t);
+        let max_err = est
+            .track
+            .position_m
+            .iter()
+            .zip(&true_track.position_m)
+            .flat_map(|(e, p)| (0..3).map(move |k| (e[k] - p[k]).abs()))
+            .fold(0.0, f64::max);
+        assert!(
+            max_err < 1e-6,
+            "noise-free fusion max error {max_err:e} m, expected < 1e-6 m"
+        );
+        let fit = est.fit.unwrap();
+        for axis in 0..3 {
+            for (k, (&c, &c_true)) in fit.coefficients_m[axis]
+                .iter()
+                .zip(&imu.systematic_m[axis])
+                .enumerate()
+            {
+                assert!(
+                    (c - c_true).abs() < 1e-9,
+                    "axis {axis} coefficient c{k}: fitted {c}, expected {c_true}"
+                );
+            }
+        }
+    }
+
+    /// Test 7: a degree the epochs cannot support is an error naming the keys to change.
+    #[test]
+    fn too_few_epochs_is_an_error_naming_the_keys() {
+        let truth = seed_truth();
+        let (imu, mut g, a) = seed_configs();
+        g.rate_hz = 0.05; // epochs at 0 and 20 s only
+        let nav = simulate(&truth, DURATION_S, &imu, &g, &a, 1).unwrap();
+        let t = pulses();
+        let err = estimate(
+            Strategy::ImuGeostar,
+            &nav,
+            None,
+            &t,
+            SPEED_MPS,
+            ALTITUDE_M,
+            2,
+        )
+        .unwrap_err();
+        let msg = err.to_string();
+        assert!(
+            msg.contains("fusion.degree") && msg.contains("geostar.rate_hz"),
+            "message does not name the keys: {msg}"
+        );
+        assert!(matches!(
+            err,
+            FusionError::TooFewEpochs {
+                epochs: 2,
+                degree: 2,
+                ..
+            }
+        ));
+        // Degree 1 fits two epochs.
+        assert!(
+            estimate(
+                Strategy::ImuGeostar,
+                &nav,
+                None,
+                &t,
+                SPEED_MPS,
+                ALTITUDE_M,
+                1
+            )
+            .is_ok()
+        );
+        assert_eq!(ls_theory_rms_m(&[0.0, 20.0], 2, 10.0, &t), f64::INFINITY);
+        let no_truth = estimate(Strategy::Truth, &nav, None, &t, SPEED_MPS, ALTITUDE_M, 2);
+        assert_eq!(no_truth.unwrap_err(), FusionError::MissingTruth);
+    }
+
+    #[test]
+    fn strategy_names_round_trip_and_errors_list_them() {
+        for st in Strategy::ALL {
+            assert_eq!(st.to_string().parse::<Strategy>().unwrap(), st);
+        }
+        let err = "kalman".parse::<Strategy>().unwrap_err().to_string();
+        for name in ["none", "imu", "geostar", "imu+geostar", "truth"] {
+            assert!(err.contains(name), "error {err:?} does not list {name}");
+        }
+    }
+
+    /// The LS leverage is `(p)/n` on average and `(d+1)²/n` at the ends (Legendre sum
+    /// `Σ (2k+1) P_k(±1)² / n`), the closed forms behind MODEL.md §9's numbers.
+    #[test]
+    fn leverage_matches_its_closed_forms() {
+        let epochs = geostar_epochs();
+        let n = epochs.len() as f64;
+        let dense: Vec<f64> = (0..=30_000).map(|i| i as f64 * 1e-3).collect();
+        let lev = ls_leverage(&epochs, 2, &dense).unwrap();
+        let mean_lev = mean(&lev);
+        assert!(
+            (mean_lev * n / 3.0 - 1.0).abs() < 0.02,
+            "mean leverage {mean_lev:.5}, expected ≈ 3/n = {:.5}",
+            3.0 / n
+        );
+        let end = lev[lev.len() - 1];
+        assert!(
+            (end * n / 9.0 - 1.0).abs() < 0.05,
+            "end leverage {end:.5}, expected ≈ 9/n = {:.5}",
+            9.0 / n
+        );
+        let mid = lev[lev.len() / 2];
+        assert!(
+            (mid * n / 2.25 - 1.0).abs() < 0.05,
+            "mid leverage {mid:.5}, expected ≈ 2.25/n = {:.5}",
+            2.25 / n
+        );
+    }
+
+    /// The exact LOS error of a pure cross-track offset matches its linear form −dy sin θ.
+    #[test]
+    fn los_error_of_a_cross_track_offset() {
+        let t = pulses();
+        let truth = Track {
+            t_s: t.clone(),
+            position_m: t
+                .iter()
+                .map(|&t| nominal_position_m(t, SPEED_MPS, ALTITUDE_M))
+                .collect(),
+        };
+        let mut est = truth.clone();
+        for p in &mut est.position_m {
+            p[1] += 0.01;
+        }
+        let r = nav_rms(&est, &truth, R_REF_M, SPEED_MPS, ALTITUDE_M).unwrap();
+        let sin_theta = (R_REF_M.powi(2) - ALTITUDE_M.powi(2)).sqrt() / R_REF_M;
+        assert!(
+            (r.los - 0.01 * sin_theta).abs() < 1e-7,
+            "LOS RMS {} m, expected dy·sin θ = {} m",
+            r.los,
+            0.01 * sin_theta
+        );
+        assert!((r.y - 0.01).abs() < 1e-12 && r.x == 0.0 && r.z == 0.0);
+    }
+}

@@ -1,0 +1,72 @@
+//! # Output: images, arrays and reports
+//!
+//! Exporters only serialise; every number they write was computed upstream.
+//! - [`npy`]: complex64 `.npy` arrays readable by `numpy.load`;
+//! - [`image`]: dB images of SLCs and of the quality chips (PNG);
+//! - [`report`]: `report.json` (the product's API) and `report.md`.
+//!
+//! Every file is written to a temporary name in its directory and renamed into place
+//! ([`write_atomic`]), so an interrupted run never leaves a truncated file that looks complete.
+
+pub mod image;
+pub mod navplot;
+pub mod npy;
+pub mod report;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// An output could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {path}: {message}")]
+pub struct OutputError {
+    pub path: PathBuf,
+    pub message: String,
+}
+
+impl OutputError {
+    pub fn new(path: &Path, message: impl ToString) -> Self {
+        Self {
+            path: path.to_path_buf(),
+            message: message.to_string(),
+        }
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary sibling and a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_atomic_with(path, |f| f.write_all(bytes))
+}
+
+/// Like [`write_atomic`], with the content streamed by `fill`.
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), OutputError> {
+    let dir = path.parent().unwrap_or_else(|| Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_else(|| "out".to_string());
+    let tmp = dir.join(format!(".{name}.partial-{}", std::process::id()));
+    let result = (|| {
+        let file = std::fs::File::create(&tmp)?;
+        let mut w = std::io::BufWriter::new(file);
+        fill(&mut w)?;
+        let file = w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        OutputError::new(path, e)
+    })
+}
+
+/// Creates `dir` if needed and checks that a file can be created in it, before any computing.
+pub fn ensure_writable_dir(dir: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(|e| OutputError::new(dir, e))?;
+    let probe = dir.join(format!(".sarmoco-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| OutputError::new(dir, e))?;
+    std::fs::remove_file(&probe).map_err(|e| OutputError::new(dir, e))
+}

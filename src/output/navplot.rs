@@ -1,0 +1,460 @@
+//! # Navigation figures: the seed paper's Figs. 4–6
+//!
+//! Serialises the navigation stage for a reader (MODEL.md §1, §4, §5): the true deviation from
+//! the nominal track against what the IMU, GEOSTAR (with the altimeter) and the fused
+//! IMU+GEOSTAR track believe, and each estimate's error.
+//!
+//! - Deviations are from the nominal track `(v t, 0, H)` (MODEL.md §2): `x − v t`, `y`, `z − H`.
+//! - The PNG (1600×1200, plotters bitmap backend, text in the bundled DejaVu Sans) has three
+//!   panels: cross-track deviations (the paper's figures in one), cross-track errors, and
+//!   vertical errors.
+//! - Files are written to a temporary name in the target directory and renamed, so a reader
+//!   never sees a half-written file.
+//! - This module only serialises; it computes nothing the other stages do not.
+
+use crate::trajectory::Track;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+const FONT_NAME: &str = "DejaVu Sans";
+static FONT_BYTES: &[u8] = include_bytes!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/assets/DejaVuSans.ttf"
+));
+const WIDTH_PX: u32 = 1600;
+const HEIGHT_PX: u32 = 1200;
+
+/// The series of the navigation figure: deviations from nominal, per axis x, y, z, metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NavigationPlot {
+    pub title: String,
+    pub t_s: Vec<f64>,
+    pub truth_m: [Vec<f64>; 3],
+    pub imu_m: [Vec<f64>; 3],
+    pub geostar_m: [Vec<f64>; 3],
+    pub fused_m: [Vec<f64>; 3],
+}
+
+impl NavigationPlot {
+    /// Deviations from nominal of four tracks sampled at the same times.
+    pub fn from_tracks(
+        title: &str,
+        truth: &Track,
+        imu: &Track,
+        geostar: &Track,
+        fused: &Track,
+        speed_mps: f64,
+        altitude_m: f64,
+    ) -> Result<Self, String> {
+        for (name, tr) in [("imu", imu), ("geostar", geostar), ("fused", fused)] {
+            if tr.t_s != truth.t_s || tr.position_m.len() != truth.position_m.len() {
+                return Err(format!(
+                    "navigation plot: the {name} track is not sampled at the truth's {} times",
+                    truth.t_s.len()
+                ));
+            }
+        }
+        let dev = |tr: &Track| -> [Vec<f64>; 3] {
+            let mut out = [vec![], vec![], vec![]];
+            for (&t, p) in tr.t_s.iter().zip(&tr.position_m) {
+                out[0].push(p[0] - speed_mps * t);
+                out[1].push(p[1]);
+                out[2].push(p[2] - altitude_m);
+            }
+            out
+        };
+        Ok(Self {
+            title: title.to_string(),
+            t_s: truth.t_s.clone(),
+            truth_m: dev(truth),
+            imu_m: dev(imu),
+            geostar_m: dev(geostar),
+            fused_m: dev(fused),
+        })
+    }
+
+    fn check(&self) -> Result<(), String> {
+        let n = self.t_s.len();
+        if n < 2 {
+            return Err(format!("navigation plot needs at least 2 times, got {n}"));
+        }
+        for (name, series) in [
+            ("truth", &self.truth_m),
+            ("imu", &self.imu_m),
+            ("geostar", &self.geostar_m),
+            ("fused", &self.fused_m),
+        ] {
+            for (axis, s) in series.iter().enumerate() {
+                if s.len() != n {
+                    return Err(format!(
+                        "navigation plot: {name} axis {axis} has {} values for {n} times",
+                        s.len()
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A sibling temporary path, so the final rename stays on one file system.
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "output".into());
+    path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
+}
+
+/// Runs `write` on a temporary sibling of `path`, then renames it into place.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<(), String> {
+    let tmp = temp_path(path);
+    let result = write(&tmp).and_then(|()| {
+        fs::rename(&tmp, path).map_err(|e| format!("renaming into {}: {e}", path.display()))
+    });
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes the deviations as CSV, one row per time (header in the module's brief).
+pub fn write_navigation_csv(path: &Path, data: &NavigationPlot) -> Result<(), String> {
+    data.check()?;
+    write_atomically(path, |tmp| {
+        let file = fs::File::create(tmp).map_err(|e| format!("creating {}: {e}", tmp.display()))?;
+        let mut w = std::io::BufWriter::new(file);
+        let io = |e: std::io::Error| format!("writing {}: {e}", path.display());
+        writeln!(
+            w,
+            "t_s,truth_dx_m,truth_dy_m,truth_dz_m,imu_dx_m,imu_dy_m,imu_dz_m,\
+             geostar_dx_m,geostar_dy_m,geostar_dz_m,fused_dx_m,fused_dy_m,fused_dz_m"
+        )
+        .map_err(io)?;
+        for i in 0..data.t_s.len() {
+            write!(w, "{}", data.t_s[i]).map_err(io)?;
+            for series in [&data.truth_m, &data.imu_m, &data.geostar_m, &data.fused_m] {
+                for axis in series {
+                    write!(w, ",{}", axis[i]).map_err(io)?;
+                }
+            }
+            writeln!(w).map_err(io)?;
+        }
+        w.flush().map_err(io)?;
+        w.get_ref().sync_all().map_err(io)
+    })
+}
+
+fn register_font() -> Result<(), String> {
+    static REGISTER: Once = Once::new();
+    let mut result = Ok(());
+    REGISTER.call_once(|| {
+        result = plotters::style::register_font(FONT_NAME, FontStyle::Normal, FONT_BYTES)
+            .map_err(|_| "the bundled DejaVuSans.ttf is not a valid font".to_string());
+    });
+    result
+}
+
+/// Lowest and highest value over several series, padded by 5 %.
+fn range_of(series: &[&[f64]]) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for &v in s.iter().filter(|v| v.is_finite()) {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let pad = 0.05 * (hi - lo).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+struct Curve<'a> {
+    label: &'a str,
+    values: Vec<f64>,
+    color: RGBColor,
+    width: u32,
+}
+
+fn draw_panel(
+    area: &Area<'_>,
+    title: &str,
+    y_label: &str,
+    t_s: &[f64],
+    curves: &[Curve<'_>],
+) -> Result<(), String> {
+    let series: Vec<&[f64]> = curves.iter().map(|c| c.values.as_slice()).collect();
+    let (y0, y1) = range_of(&series);
+    let (t0, t1) = (t_s[0], t_s[t_s.len() - 1]);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT_NAME, 26))
+        .margin(12)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(t0..t1, y0..y1)
+        .map_err(|e| format!("drawing {title}: {e}"))?;
+    chart
+        .configure_mesh()
+        .x_desc("time t (s)")
+        .y_desc(y_label)
+        .label_style((FONT_NAME, 18))
+        .axis_desc_style((FONT_NAME, 20))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| format!("drawing {title}: {e}"))?;
+    for c in curves {
+        let style = ShapeStyle::from(c.color).stroke_width(c.width);
+        chart
+            .draw_series(LineSeries::new(
+                t_s.iter().copied().zip(c.values.iter().copied()),
+                style,
+            ))
+            .map_err(|e| format!("drawing {title}: {e}"))?
+            .label(c.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 32, y)], style));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .legend_area_size(44)
+        .label_font((FONT_NAME, 18))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| format!("drawing {title}: {e}"))?;
+    Ok(())
+}
+
+/// Renders the navigation figure as a PNG.
+pub fn write_navigation_png(path: &Path, data: &NavigationPlot) -> Result<(), String> {
+    data.check()?;
+    register_font()?;
+    let (w, h) = (WIDTH_PX, HEIGHT_PX);
+    let mut buffer = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root
+            .titled(&data.title, (FONT_NAME, 30))
+            .map_err(|e| e.to_string())?;
+        let panels = root.split_evenly((3, 1));
+        let truth_c = RGBColor(0, 0, 0);
+        let imu_c = RGBColor(214, 39, 40);
+        let geostar_c = RGBColor(120, 160, 220);
+        let fused_c = RGBColor(44, 160, 44);
+        let err = |est: &[Vec<f64>; 3], axis: usize| -> Vec<f64> {
+            est[axis]
+                .iter()
+                .zip(&data.truth_m[axis])
+                .map(|(e, t)| e - t)
+                .collect()
+        };
+        // Noisy GEOSTAR first and fused last, so the fused track lies visibly on the truth.
+        draw_panel(
+            &panels[0],
+            "Cross-track deviation from the nominal track (paper Figs. 4–6)",
+            "y deviation (m)",
+            &data.t_s,
+            &[
+                Curve {
+                    label: "GEOSTAR",
+                    values: data.geostar_m[1].clone(),
+                    color: geostar_c,
+                    width: 1,
+                },
+                Curve {
+                    label: "IMU",
+                    values: data.imu_m[1].clone(),
+                    color: imu_c,
+                    width: 2,
+                },
+                Curve {
+                    label: "truth",
+                    values: data.truth_m[1].clone(),
+                    color: truth_c,
+                    width: 4,
+                },
+                Curve {
+                    label: "IMU+GEOSTAR (fused)",
+                    values: data.fused_m[1].clone(),
+                    color: fused_c,
+                    width: 2,
+                },
+            ],
+        )?;
+        draw_panel(
+            &panels[1],
+            "Cross-track error of each estimate (estimate − truth)",
+            "y error (m)",
+            &data.t_s,
+            &[
+                Curve {
+                    label: "GEOSTAR",
+                    values: err(&data.geostar_m, 1),
+                    color: geostar_c,
+                    width: 1,
+                },
+                Curve {
+                    label: "IMU",
+                    values: err(&data.imu_m, 1),
+                    color: imu_c,
+                    width: 2,
+                },
+                Curve {
+                    label: "IMU+GEOSTAR (fused)",
+                    values: err(&data.fused_m, 1),
+                    color: fused_c,
+                    width: 3,
+                },
+            ],
+        )?;
+        draw_panel(
+            &panels[2],
+            "Vertical error of each estimate (altimeter for GEOSTAR)",
+            "z error (m)",
+            &data.t_s,
+            &[
+                Curve {
+                    label: "altimeter",
+                    values: err(&data.geostar_m, 2),
+                    color: geostar_c,
+                    width: 1,
+                },
+                Curve {
+                    label: "IMU",
+                    values: err(&data.imu_m, 2),
+                    color: imu_c,
+                    width: 2,
+                },
+                Curve {
+                    label: "IMU+altimeter (fused)",
+                    values: err(&data.fused_m, 2),
+                    color: fused_c,
+                    width: 3,
+                },
+            ],
+        )?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let image = image::RgbImage::from_raw(w, h, buffer)
+        .ok_or_else(|| "navigation plot: pixel buffer has the wrong size".to_string())?;
+    write_atomically(path, |tmp| {
+        image
+            .save_with_format(tmp, image::ImageFormat::Png)
+            .map_err(|e| format!("writing {}: {e}", path.display()))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fusion::{Strategy, estimate};
+    use crate::sensors::{AltimeterConfig, GeostarConfig, ImuConfig, RandomKind, simulate};
+    use crate::trajectory::{MotionModel, Sinusoid, TrueTrajectory, pulse_times_s};
+
+    /// The seed scenario's figure, rendered where a reader can look at it.
+    fn seed_plot() -> NavigationPlot {
+        let model = MotionModel {
+            cross_track: vec![
+                Sinusoid {
+                    amplitude_m: 3.0,
+                    frequency_hz: 0.1,
+                    phase_rad: 0.0,
+                },
+                Sinusoid {
+                    amplitude_m: 2.0,
+                    frequency_hz: 0.4,
+                    phase_rad: 0.0,
+                },
+            ],
+            ..MotionModel::default()
+        };
+        let truth = TrueTrajectory::new(&model, 150.0, 5000.0, 30.0, 0).unwrap();
+        let imu = ImuConfig {
+            rate_hz: 50.0,
+            systematic_m: [[0.0; 3], [0.0, 0.1, 0.01], [0.0; 3]],
+            random_std_m: 0.1,
+            random_kind: RandomKind::GaussMarkov,
+            random_correlation_s: 10.0,
+        };
+        let g = GeostarConfig {
+            rate_hz: 5.0,
+            variance_m2: 10.0,
+        };
+        let a = AltimeterConfig {
+            rate_hz: 5.0,
+            std_m: 1.0,
+        };
+        // Seed 3 is typical: its fused cross-track RMS is 0.45 m, the Monte Carlo value.
+        let nav = simulate(&truth, 30.0, &imu, &g, &a, 3).unwrap();
+        let t = pulse_times_s(18_001, 600.0);
+        let est = |s| {
+            estimate(s, &nav, Some(&truth), &t, 150.0, 5000.0, 2)
+                .unwrap()
+                .track
+        };
+        NavigationPlot::from_tracks(
+            "Seed scenario (seed 3): IMU 50 Hz, GEOSTAR 5 Hz (10 m²), altimeter 5 Hz (1 m), \
+             quadratic fit",
+            &truth.sample(&t),
+            &est(Strategy::Imu),
+            &est(Strategy::Geostar),
+            &est(Strategy::ImuGeostar),
+            150.0,
+            5000.0,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn writes_png_and_csv_for_the_seed_scenario() {
+        let dir = std::env::temp_dir().join("sarmoco_navplot_test");
+        fs::create_dir_all(&dir).unwrap();
+        let data = seed_plot();
+        let png = dir.join("seed_navigation.png");
+        let csv = dir.join("seed_navigation.csv");
+        write_navigation_png(&png, &data).unwrap();
+        write_navigation_csv(&csv, &data).unwrap();
+        println!("wrote {} and {}", png.display(), csv.display());
+        let img = image::open(&png).unwrap();
+        assert_eq!((img.width(), img.height()), (WIDTH_PX, HEIGHT_PX));
+        let text = fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "t_s,truth_dx_m,truth_dy_m,truth_dz_m,imu_dx_m,imu_dy_m,imu_dz_m,geostar_dx_m,\
+             geostar_dy_m,geostar_dz_m,fused_dx_m,fused_dy_m,fused_dz_m"
+        );
+        assert_eq!(lines.count(), data.t_s.len());
+        // No temporary file is left behind.
+        let leftovers: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+            .collect();
+        assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
+    }
+
+    #[test]
+    fn mismatched_series_are_refused() {
+        let mut data = seed_plot();
+        data.fused_m[1].pop();
+        let dir = std::env::temp_dir().join("sarmoco_navplot_test");
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("bad.csv");
+        let err = write_navigation_csv(&path, &data).unwrap_err();
+        assert!(err.contains("fused"), "{err}");
+        assert!(!path.exists());
+    }
+}

@@ -1,0 +1,322 @@
+//! `report.json` and `report.md`.
+//!
+//! `report.json` is the product's API; its names are fixed (README, "Reading the report"):
+//! top level `scene`, `theory`, `strategies`, `timings_s`; per strategy `name`, `targets`,
+//! `entropy`, `contrast`; per target the metrics of [`crate::quality::TargetQuality`]. A value
+//! that could not be measured is `null`, never a made-up number, and the target's `status` and
+//! `reason` say why.
+
+use super::{OutputError, write_atomic};
+use crate::focus::ImageGrid;
+use crate::pipeline::RunResult;
+use crate::quality::{TargetQuality, TargetStatus, Theory};
+use crate::scene::{Focuser, MocoOrder, Scene};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub sarmoco_version: String,
+    pub scene: SceneSummary,
+    pub theory: Theory,
+    pub strategies: Vec<StrategyReport>,
+    pub timings_s: BTreeMap<String, f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneSummary {
+    pub name: String,
+    pub seed: u64,
+    pub carrier_hz: f64,
+    pub wavelength_m: f64,
+    pub bandwidth_hz: f64,
+    pub sample_rate_hz: f64,
+    pub pulse_len_s: f64,
+    pub prf_hz: f64,
+    pub antenna_length_m: f64,
+    pub speed_mps: f64,
+    pub altitude_m: f64,
+    pub duration_s: f64,
+    pub near_range_m: f64,
+    pub far_range_m: f64,
+    pub reference_range_m: f64,
+    pub azimuth_band_hz: f64,
+    pub range_window: String,
+    pub azimuth_window: String,
+    pub moco: String,
+    pub focuser: String,
+    pub rcmc_taps: usize,
+    pub src: bool,
+    pub upsample: usize,
+    pub n_pulses: usize,
+    pub n_range_samples: usize,
+    pub targets: Vec<TargetSummary>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct TargetSummary {
+    pub name: String,
+    pub position_m: [f64; 3],
+    pub amplitude: f64,
+    pub slant_range_m: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct StrategyReport {
+    pub name: String,
+    pub entropy: f64,
+    pub contrast: f64,
+    pub image_grid: ImageGrid,
+    pub targets: Vec<TargetQuality>,
+    pub files: BTreeMap<String, String>,
+}
+
+pub fn moco_name(m: MocoOrder) -> &'static str {
+    match m {
+        MocoOrder::None => "none",
+        MocoOrder::First => "first",
+        MocoOrder::Second => "second",
+    }
+}
+
+pub fn focuser_name(f: Focuser) -> &'static str {
+    match f {
+        Focuser::RangeDoppler => "rda",
+        Focuser::Backprojection => "bp",
+    }
+}
+
+pub fn scene_summary(scene: &Scene) -> SceneSummary {
+    let grid = scene.data_grid();
+    SceneSummary {
+        name: scene.name.clone(),
+        seed: scene.seed,
+        carrier_hz: scene.radar.carrier_hz,
+        wavelength_m: scene.radar.wavelength_m(),
+        bandwidth_hz: scene.radar.bandwidth_hz,
+        sample_rate_hz: scene.radar.sample_rate_hz,
+        pulse_len_s: scene.radar.pulse_len_s,
+        prf_hz: scene.radar.prf_hz,
+        antenna_length_m: scene.radar.antenna_length_m,
+        speed_mps: scene.platform.speed_mps,
+        altitude_m: scene.platform.altitude_m,
+        duration_s: scene.platform.duration_s,
+        near_range_m: scene.swath.near_range_m,
+        far_range_m: scene.swath.far_range_m,
+        reference_range_m: scene.swath.reference_range_m(),
+        azimuth_band_hz: scene.azimuth_band_hz(),
+        range_window: scene.processing.range_window.to_string(),
+        azimuth_window: scene.processing.azimuth_window.to_string(),
+        moco: moco_name(scene.processing.moco).to_string(),
+        focuser: focuser_name(scene.processing.focuser).to_string(),
+        rcmc_taps: scene.processing.rcmc_taps,
+        src: scene.processing.src,
+        upsample: scene.processing.upsample,
+        n_pulses: grid.n_az,
+        n_range_samples: grid.n_rg,
+        targets: scene
+            .targets
+            .iter()
+            .map(|t| TargetSummary {
+                name: t.name.clone(),
+                position_m: t.position_m,
+                amplitude: t.amplitude,
+                slant_range_m: scene.closest_range_m(t),
+            })
+            .collect(),
+    }
+}
+
+/// Builds the report. `files` maps strategy name → (kind → file name) of what was written.
+pub fn build(
+    scene: &Scene,
+    result: &RunResult,
+    files: &BTreeMap<String, BTreeMap<String, String>>,
+    extra_timings_s: &[(String, f64)],
+) -> Report {
+    let mut timings_s: BTreeMap<String, f64> = result.timings_s.iter().cloned().collect();
+    for (k, v) in extra_timings_s {
+        *timings_s.entry(k.clone()).or_insert(0.0) += v;
+    }
+    Report {
+        sarmoco_version: env!("CARGO_PKG_VERSION").to_string(),
+        scene: scene_summary(scene),
+        theory: result.theory,
+        strategies: result
+            .strategies
+            .iter()
+            .map(|s| StrategyReport {
+                name: s.name.clone(),
+                entropy: finite_or_zero(s.entropy),
+                contrast: finite_or_zero(s.contrast),
+                image_grid: s.slc.grid,
+                targets: s.measurements.iter().map(|m| m.quality.clone()).collect(),
+                files: files.get(&s.name).cloned().unwrap_or_default(),
+            })
+            .collect(),
+        timings_s,
+    }
+}
+
+fn finite_or_zero(v: f64) -> f64 {
+    if v.is_finite() { v } else { 0.0 }
+}
+
+pub fn write_json(path: &Path, report: &Report) -> Result<(), OutputError> {
+    let text = serde_json::to_string_pretty(report).map_err(|e| OutputError::new(path, e))?;
+    write_atomic(path, format!("{text}\n").as_bytes())
+}
+
+fn fmt_opt(v: Option<f64>, digits: usize) -> String {
+    match v {
+        Some(x) => format!("{x:.digits$}"),
+        None => "—".to_string(),
+    }
+}
+
+fn status_name(s: TargetStatus) -> &'static str {
+    match s {
+        TargetStatus::Ok => "ok",
+        TargetStatus::Defocused => "defocused",
+        TargetStatus::Unmeasurable => "unmeasurable",
+    }
+}
+
+/// The human-readable report: theory, then every strategy's targets next to it, then a
+/// strategy × target comparison of the headline metrics.
+pub fn markdown(report: &Report) -> String {
+    let s = &report.scene;
+    let t = &report.theory;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# sarmoco report: scene `{}` (seed {})\n",
+        s.name, s.seed
+    );
+    let _ = writeln!(
+        md,
+        "X = {:.3} GHz, B = {:.1} MHz, fs = {:.1} MHz, PRF = {} Hz, v = {} m/s, H = {} m, \
+         {} pulses × {} samples; windows range `{}`, azimuth `{}`; MoCo `{}`, focuser `{}`.\n",
+        s.carrier_hz / 1e9,
+        s.bandwidth_hz / 1e6,
+        s.sample_rate_hz / 1e6,
+        s.prf_hz,
+        s.speed_mps,
+        s.altitude_m,
+        s.n_pulses,
+        s.n_range_samples,
+        s.range_window,
+        s.azimuth_window,
+        s.moco,
+        s.focuser
+    );
+    let _ = writeln!(
+        md,
+        "Theory (from the actual spectral weighting; azimuth includes the two-way antenna \
+         pattern over the processed band {:.1} Hz):\n",
+        s.azimuth_band_hz
+    );
+    let _ = writeln!(md, "| axis | IRW (m) | PSLR (dB) | ISLR (dB) |");
+    let _ = writeln!(md, "|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "| range | {:.4} | {:.2} | {:.2} |",
+        t.irw_range_m, t.pslr_range_db, t.islr_range_db
+    );
+    let _ = writeln!(
+        md,
+        "| azimuth | {:.4} | {:.2} | {:.2} |\n",
+        t.irw_azimuth_m, t.pslr_azimuth_db, t.islr_azimuth_db
+    );
+    for st in &report.strategies {
+        let _ = writeln!(
+            md,
+            "## Strategy `{}`\n\nentropy {:.4}, contrast {:.3}\n",
+            st.name, st.entropy, st.contrast
+        );
+        let _ = writeln!(
+            md,
+            "| target | status | IRW rg (m) | IRW az (m) | PSLR rg (dB) | PSLR az (dB) | \
+             ISLR rg (dB) | ISLR az (dB) | ISLR 2-D (dB) | offset az (m) | offset rg (m) | \
+             peak (dB) |"
+        );
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(
+            md,
+            "| *theory* | | {:.4} | {:.4} | {:.2} | {:.2} | {:.2} | {:.2} | | 0 | 0 | |",
+            t.irw_range_m,
+            t.irw_azimuth_m,
+            t.pslr_range_db,
+            t.pslr_azimuth_db,
+            t.islr_range_db,
+            t.islr_azimuth_db
+        );
+        for q in &st.targets {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                q.name,
+                status_name(q.status),
+                fmt_opt(q.irw_range_m, 4),
+                fmt_opt(q.irw_azimuth_m, 4),
+                fmt_opt(q.pslr_range_db, 2),
+                fmt_opt(q.pslr_azimuth_db, 2),
+                fmt_opt(q.islr_range_db, 2),
+                fmt_opt(q.islr_azimuth_db, 2),
+                fmt_opt(q.islr_2d_db, 2),
+                fmt_opt(q.peak_offset_azimuth_m, 3),
+                fmt_opt(q.peak_offset_range_m, 3),
+                fmt_opt(q.peak_db, 2),
+            );
+        }
+        let notes: Vec<String> = st
+            .targets
+            .iter()
+            .filter_map(|q| q.reason.as_ref().map(|r| format!("- `{}`: {r}", q.name)))
+            .collect();
+        if !notes.is_empty() {
+            let _ = writeln!(md, "\n{}", notes.join("\n"));
+        }
+        md.push('\n');
+    }
+    if report.strategies.len() > 1 {
+        let names: Vec<&str> = report.strategies[0]
+            .targets
+            .iter()
+            .map(|q| q.name.as_str())
+            .collect();
+        let _ = writeln!(
+            md,
+            "## Strategies side by side: azimuth IRW (m) / azimuth peak offset (m) / status\n"
+        );
+        let _ = writeln!(md, "| strategy | {} |", names.join(" | "));
+        let _ = writeln!(md, "|---|{}", "---|".repeat(names.len()));
+        for st in &report.strategies {
+            let cells: Vec<String> = st
+                .targets
+                .iter()
+                .map(|q| {
+                    format!(
+                        "{} / {} / {}",
+                        fmt_opt(q.irw_azimuth_m, 3),
+                        fmt_opt(q.peak_offset_azimuth_m, 2),
+                        status_name(q.status)
+                    )
+                })
+                .collect();
+            let _ = writeln!(md, "| `{}` | {} |", st.name, cells.join(" | "));
+        }
+        md.push('\n');
+    }
+    let _ = writeln!(md, "## Timings (s)\n");
+    for (k, v) in &report.timings_s {
+        let _ = writeln!(md, "- {k}: {v:.3}");
+    }
+    md
+}
+
+pub fn write_markdown(path: &Path, report: &Report) -> Result<(), OutputError> {
+    write_atomic(path, markdown(report).as_bytes())
+}

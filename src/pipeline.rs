@@ -1,0 +1,289 @@
+//! # The run: scene → echoes → per strategy (estimate, compensate, focus, score)
+//!
+//! One straight line, as `sarmoco run` executes it (STYLE.md, hyperfine):
+//! 1. the true track at the pulse times, and the navigation sensors' logs (if the scene has
+//!    them);
+//! 2. echoes along the **true** track ([`crate::echo::synthesize`]), then range compression —
+//!    both shared by every strategy;
+//! 3. per strategy: the estimated track ([`crate::fusion::estimate`]), first-order MoCo on a
+//!    copy of the range spectra, range-Doppler focusing with second-order MoCo, and scoring.
+//!
+//! Focusing sees only the estimated track. The true track reaches it only as the `truth`
+//! strategy's estimate.
+
+use crate::echo;
+use crate::focus::{Slc, range_compression, range_doppler};
+use crate::fusion::{self, EstimatedTrack, Strategy};
+use crate::moco::{self, MocoGeometry};
+use crate::quality::{self, ExpectedTarget, Measurement, QualityConfig, Theory};
+use crate::scene::{MocoOrder, Scene};
+use crate::sensors::{self, NavLog};
+use crate::trajectory::{self, Track, TrueTrajectory};
+use num_complex::Complex;
+use rayon::prelude::*;
+use rustfft::FftPlanner;
+use std::time::Instant;
+
+/// A failure while running a valid scene.
+#[derive(Debug, thiserror::Error)]
+pub enum PipelineError {
+    #[error("{0}")]
+    Input(String),
+    #[error("{0}")]
+    Runtime(String),
+}
+
+/// What one strategy produced.
+pub struct StrategyOutcome {
+    pub name: String,
+    pub slc: Slc,
+    pub measurements: Vec<Measurement>,
+    pub entropy: f64,
+    pub contrast: f64,
+    pub estimate: EstimatedTrack,
+}
+
+/// Everything a run produced, before anything is written.
+pub struct RunResult {
+    pub theory: Theory,
+    pub expected: Vec<ExpectedTarget>,
+    pub strategies: Vec<StrategyOutcome>,
+    /// Stage name → seconds, in stage order.
+    pub timings_s: Vec<(String, f64)>,
+}
+
+/// Progress as the library reports it; the CLI draws it.
+pub trait Progress: Sync {
+    /// A stage started: `step` of `total`, with a short label.
+    fn stage(&self, step: usize, total: usize, label: &str);
+}
+
+/// A progress sink that shows nothing.
+pub struct Silent;
+impl Progress for Silent {
+    fn stage(&self, _: usize, _: usize, _: &str) {}
+}
+
+/// The theoretical point-target response from the actual spectral weighting (MODEL.md §8):
+/// in range, the range window over `B`; in azimuth, the azimuth window times the two-way
+/// pattern `sinc²(u)`, `u = La f_η / (2v)`, over the processed band `4v/La`.
+pub fn theory(scene: &Scene) -> Result<Theory, PipelineError> {
+    let b = scene.radar.bandwidth_hz;
+    let ba = scene.azimuth_band_hz();
+    let v = scene.platform.speed_mps;
+    let la = scene.radar.antenna_length_m;
+    let rw = &scene.processing.range_window;
+    let aw = &scene.processing.azimuth_window;
+    Theory::from_weights(
+        &|f: f64| Complex::new(rw.weight(f / b), 0.0),
+        b,
+        &|f: f64| {
+            Complex::new(
+                aw.weight(f / ba) * echo::sinc(la * f / (2.0 * v)).powi(2),
+                0.0,
+            )
+        },
+        ba,
+        v,
+    )
+    .map_err(PipelineError::Runtime)
+}
+
+/// Where each target should appear on the zero-Doppler grid.
+pub fn expected_targets(scene: &Scene) -> Vec<ExpectedTarget> {
+    scene
+        .targets
+        .iter()
+        .map(|t| ExpectedTarget {
+            name: t.name.clone(),
+            azimuth_m: t.position_m[0],
+            slant_range_m: scene.closest_range_m(t),
+        })
+        .collect()
+}
+
+pub fn quality_config(scene: &Scene) -> QualityConfig {
+    QualityConfig {
+        chip_size: scene.processing.chip_size,
+        upsample: scene.processing.upsample,
+        search_azimuth_m: scene.processing.search_azimuth_m,
+        search_range_m: scene.processing.search_range_m,
+        defocus_factor: 1.5,
+        keep_chip: true,
+    }
+}
+
+/// Scores every target of an image.
+pub fn score(
+    slc: &Slc,
+    expected: &[ExpectedTarget],
+    theory: &Theory,
+    config: &QualityConfig,
+) -> Vec<Measurement> {
+    (0..expected.len())
+        .into_par_iter()
+        .map(|i| quality::measure_target(&slc.data, &slc.grid, expected, i, theory, config))
+        .collect()
+}
+
+/// The navigation sensors' logs along the true track, when the scene has sensors.
+pub fn simulate_nav(
+    scene: &Scene,
+    truth: &TrueTrajectory,
+) -> Result<Option<NavLog>, sensors::SensorError> {
+    scene
+        .nav
+        .as_ref()
+        .map(|n| {
+            sensors::simulate(
+                truth,
+                scene.platform.duration_s,
+                &n.imu,
+                &n.geostar,
+                &n.altimeter,
+                scene.seed,
+            )
+        })
+        .transpose()
+}
+
+/// One strategy's estimated track at the pulse times (MODEL.md §5). Only `truth` is handed the
+/// true trajectory.
+pub fn estimate(
+    strategy: Strategy,
+    scene: &Scene,
+    nav: Option<&NavLog>,
+    truth: &TrueTrajectory,
+    pulse_t_s: &[f64],
+) -> Result<EstimatedTrack, String> {
+    let v = scene.platform.speed_mps;
+    let h = scene.platform.altitude_m;
+    match (strategy, nav) {
+        (Strategy::Truth, _) => Ok(EstimatedTrack {
+            strategy: "truth".into(),
+            track: truth.sample(pulse_t_s),
+            fit: None,
+        }),
+        (Strategy::None, _) => Ok(EstimatedTrack {
+            strategy: "none".into(),
+            track: Track {
+                t_s: pulse_t_s.to_vec(),
+                position_m: pulse_t_s
+                    .iter()
+                    .map(|&t| trajectory::nominal_position_m(t, v, h))
+                    .collect(),
+            },
+            fit: None,
+        }),
+        (s, Some(nav)) => fusion::estimate(s, nav, None, pulse_t_s, v, h, scene.fusion_degree)
+            .map_err(|e| e.to_string()),
+        (s, None) => Err(format!(
+            "strategy {s} needs the scene's [imu], [geostar] and [altimeter] sections"
+        )),
+    }
+}
+
+/// Runs the scene for `strategies` (names as in MODEL.md §5).
+pub fn run(
+    scene: &Scene,
+    strategies: &[String],
+    progress: &dyn Progress,
+) -> Result<RunResult, PipelineError> {
+    let parsed: Vec<Strategy> = strategies
+        .iter()
+        .map(|s| {
+            s.parse::<Strategy>()
+                .map_err(|e| PipelineError::Input(e.to_string()))
+        })
+        .collect::<Result<_, _>>()?;
+    let total = 3 + strategies.len();
+    let mut timings: Vec<(String, f64)> = Vec::new();
+    let mut add_time = |name: &str, t: Instant| {
+        let s = t.elapsed().as_secs_f64();
+        match timings.iter_mut().find(|(n, _)| n == name) {
+            Some((_, acc)) => *acc += s,
+            None => timings.push((name.to_string(), s)),
+        }
+    };
+
+    progress.stage(1, total, "echo");
+    let t = Instant::now();
+    let grid = scene.data_grid();
+    let pulse_t_s = trajectory::pulse_times_s(grid.n_az, grid.prf_hz);
+    let truth = TrueTrajectory::new(
+        &scene.motion,
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+        scene.platform.duration_s,
+        scene.seed,
+    )
+    .map_err(|e| PipelineError::Runtime(e.to_string()))?;
+    let true_track = truth.sample(&pulse_t_s);
+    let mut raw = echo::synthesize(scene, &true_track.position_m);
+    if let Some(snr_db) = scene.noise.snr_db {
+        echo::add_noise(&mut raw, snr_db, scene.seed);
+    }
+    add_time("echo", t);
+
+    progress.stage(2, total, "range compression");
+    let t = Instant::now();
+    let mut planner = FftPlanner::new();
+    let spectrum = range_compression::compress(
+        &raw,
+        &scene.radar,
+        &scene.processing.range_window,
+        scene.processing.range_filter,
+        &mut planner,
+    );
+    drop(raw);
+    add_time("range_compression", t);
+
+    progress.stage(3, total, "navigation");
+    let t = Instant::now();
+    let nav = simulate_nav(scene, &truth).map_err(|e| PipelineError::Input(e.to_string()))?;
+    add_time("navigation", t);
+
+    let theory = theory(scene)?;
+    let expected = expected_targets(scene);
+    let qconfig = quality_config(scene);
+    let mut outcomes = Vec::with_capacity(parsed.len());
+    for (i, (name, strategy)) in strategies.iter().zip(&parsed).enumerate() {
+        progress.stage(4 + i, total, name);
+        let t = Instant::now();
+        let estimate = estimate(*strategy, scene, nav.as_ref(), &truth, &pulse_t_s)
+            .map_err(|e| PipelineError::Input(format!("strategy {name}: {e}")))?;
+        let geometry = MocoGeometry::new(scene, estimate.track.position_m.clone());
+        let compensate = scene.processing.moco != MocoOrder::None && !geometry.is_nominal();
+        let mut compensated = spectrum.clone();
+        if compensate {
+            moco::first_order(&mut compensated, &geometry);
+        }
+        add_time("moco", t);
+
+        let t = Instant::now();
+        let second =
+            (compensate && scene.processing.moco == MocoOrder::Second).then_some(&geometry);
+        let slc = range_doppler::focus(compensated, scene, second, &mut planner);
+        add_time("focus", t);
+
+        let t = Instant::now();
+        let measurements = score(&slc, &expected, &theory, &qconfig);
+        let entropy = quality::image_entropy(&slc.data);
+        let contrast = quality::image_contrast(&slc.data);
+        add_time("quality", t);
+        outcomes.push(StrategyOutcome {
+            name: name.clone(),
+            slc,
+            measurements,
+            entropy,
+            contrast,
+            estimate,
+        });
+    }
+    Ok(RunResult {
+        theory,
+        expected,
+        strategies: outcomes,
+        timings_s: timings,
+    })
+}

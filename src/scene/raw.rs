@@ -1,0 +1,141 @@
+//! The scene file as written (TOML), before validation. Every key is public interface: the
+//! names here are the names users write. Optional keys carry their defaults in
+//! `scene::validate`, which is the only place that turns these into a [`super::Scene`].
+
+use serde::Deserialize;
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScene {
+    pub name: Option<String>,
+    pub seed: Option<u64>,
+    /// Strategies to run, e.g. `["none", "imu", "imu+geostar", "truth"]`.
+    pub strategies: Option<Vec<String>>,
+    pub radar: RawRadar,
+    pub platform: RawPlatform,
+    pub swath: RawSwath,
+    #[serde(default)]
+    pub processing: RawProcessing,
+    #[serde(default)]
+    pub noise: RawNoise,
+    pub motion: Option<RawMotion>,
+    pub imu: Option<RawImu>,
+    pub geostar: Option<RawGeostar>,
+    pub altimeter: Option<RawAltimeter>,
+    #[serde(default)]
+    pub fusion: RawFusion,
+    #[serde(default)]
+    pub targets: Vec<RawTarget>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRadar {
+    pub carrier_hz: f64,
+    pub bandwidth_hz: f64,
+    pub sample_rate_hz: f64,
+    pub pulse_len_s: f64,
+    pub prf_hz: f64,
+    pub antenna_length_m: f64,
+    pub allow_azimuth_aliasing: Option<bool>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPlatform {
+    pub speed_mps: f64,
+    pub altitude_m: f64,
+    pub duration_s: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSwath {
+    pub near_range_m: f64,
+    pub far_range_m: f64,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawProcessing {
+    pub range_window: Option<String>,
+    pub azimuth_window: Option<String>,
+    pub range_filter: Option<String>,
+    pub upsample: Option<i64>,
+    pub rcmc_taps: Option<i64>,
+    pub moco: Option<String>,
+    pub focuser: Option<String>,
+    pub src: Option<bool>,
+    pub chip_size: Option<i64>,
+    pub search_azimuth_m: Option<f64>,
+    pub search_range_m: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawNoise {
+    pub snr_db: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSinusoid {
+    pub amplitude_m: f64,
+    pub frequency_hz: f64,
+    #[serde(default)]
+    pub phase_rad: f64,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMotion {
+    #[serde(default)]
+    pub cross_track: Vec<RawSinusoid>,
+    #[serde(default)]
+    pub along_track: Vec<RawSinusoid>,
+    #[serde(default)]
+    pub vertical: Vec<RawSinusoid>,
+    /// Coloured (first-order Gauss-Markov) turbulence per axis, 1σ in metres.
+    pub turbulence_std_m: Option<[f64; 3]>,
+    pub turbulence_correlation_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawImu {
+    pub rate_hz: f64,
+    pub systematic_cross_track_m: Option<Vec<f64>>,
+    pub systematic_along_track_m: Option<Vec<f64>>,
+    pub systematic_vertical_m: Option<Vec<f64>>,
+    pub random_std_m: Option<f64>,
+    pub random_kind: Option<String>,
+    pub random_correlation_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGeostar {
+    pub rate_hz: f64,
+    pub variance_m2: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAltimeter {
+    pub rate_hz: f64,
+    pub std_m: f64,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFusion {
+    pub degree: Option<i64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTarget {
+    pub name: Option<String>,
+    pub position_m: [f64; 3],
+    pub amplitude: Option<f64>,
+}

@@ -1,0 +1,111 @@
+//! Validated scene types: every value here has passed `scene::validate`, so the physics stages
+//! take them as given (MODEL.md §2, §3, §10).
+
+use crate::window::Window;
+
+/// Speed of light in vacuum, m/s.
+pub const C_MPS: f64 = 299_792_458.0;
+
+/// The radar: a linear-FM pulse radar with a broadside-steered antenna (MODEL.md §3).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Radar {
+    pub carrier_hz: f64,
+    pub bandwidth_hz: f64,
+    pub sample_rate_hz: f64,
+    pub pulse_len_s: f64,
+    pub prf_hz: f64,
+    pub antenna_length_m: f64,
+    pub allow_azimuth_aliasing: bool,
+}
+
+impl Radar {
+    pub fn wavelength_m(&self) -> f64 {
+        C_MPS / self.carrier_hz
+    }
+    /// Chirp rate `Kr = B / Tp`, Hz/s (MODEL.md §3).
+    pub fn chirp_rate_hz_per_s(&self) -> f64 {
+        self.bandwidth_hz / self.pulse_len_s
+    }
+}
+
+/// The nominal platform: straight, level flight along x at `altitude_m` (MODEL.md §2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Platform {
+    pub speed_mps: f64,
+    pub altitude_m: f64,
+    pub duration_s: f64,
+}
+
+/// The slant-range window that is recorded and imaged.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Swath {
+    pub near_range_m: f64,
+    pub far_range_m: f64,
+}
+
+impl Swath {
+    /// The reference range of first-order MoCo and SRC: the swath centre (MODEL.md §6).
+    pub fn reference_range_m(&self) -> f64 {
+        0.5 * (self.near_range_m + self.far_range_m)
+    }
+}
+
+/// A point target in the local frame (x along track, y toward the scene, z up), metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Target {
+    pub name: String,
+    pub position_m: [f64; 3],
+    pub amplitude: f64,
+}
+
+/// Motion-compensation order (MODEL.md §6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MocoOrder {
+    None,
+    First,
+    Second,
+}
+
+/// The range reference filter (see `focus::range_compression`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RangeFilter {
+    /// `W · conj(S)`: the plain matched filter of MODEL.md §7.
+    Matched,
+    /// `W · conj(S) / |S|²`: the window exactly, without the chirp's Fresnel ripple.
+    Equalised,
+}
+
+/// Which focuser forms the image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Focuser {
+    RangeDoppler,
+    Backprojection,
+}
+
+/// Image-formation and scoring settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Processing {
+    pub range_window: Window,
+    pub azimuth_window: Window,
+    pub range_filter: RangeFilter,
+    /// Upsampling factor of the quality chips (MODEL.md §8).
+    pub upsample: usize,
+    /// Taps of the windowed-sinc RCMC interpolator (MODEL.md §7: at least 16).
+    pub rcmc_taps: usize,
+    pub moco: MocoOrder,
+    pub focuser: Focuser,
+    /// Secondary range compression on or off (MODEL.md §7 step 4).
+    pub src: bool,
+    /// Side of the square quality chip, samples.
+    pub chip_size: usize,
+    /// Half-width of the peak search about the expected position, m.
+    pub search_azimuth_m: f64,
+    pub search_range_m: f64,
+}
+
+/// Receiver noise (MODEL.md §3): complex white Gaussian noise of power `10^(−snr_db/10)` per
+/// raw sample, so `snr_db` is the raw single-sample SNR of a unit-amplitude target at beam centre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Noise {
+    pub snr_db: Option<f64>,
+}

@@ -1,0 +1,515 @@
+//! Raw scene → validated [`Scene`]: every check on user input lives here, before any
+//! computing starts. Each error names its key and the way out.
+
+use super::raw::*;
+use super::*;
+use crate::sensors::{AltimeterConfig, GeostarConfig, ImuConfig, RandomKind};
+use crate::trajectory::{MotionModel, Sinusoid, Turbulence};
+use crate::window::Window;
+
+/// Names of the strategies this build knows (MODEL.md §5).
+pub const KNOWN_STRATEGIES: &[&str] = &["none", "imu", "geostar", "imu+geostar", "truth"];
+
+fn finite(key: &str, v: f64) -> Result<f64, SceneError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(SceneError::new(
+            key,
+            format!("is {v}: give a finite number"),
+        ))
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<f64, SceneError> {
+    finite(key, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SceneError::new(
+            key,
+            format!("is {v}: it must be greater than zero"),
+        ))
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<f64, SceneError> {
+    finite(key, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(SceneError::new(
+            key,
+            format!("is {v}: it must not be negative"),
+        ))
+    }
+}
+
+fn int_in(key: &str, v: i64, lo: i64, hi: i64) -> Result<usize, SceneError> {
+    if (lo..=hi).contains(&v) {
+        Ok(v as usize)
+    } else {
+        Err(SceneError::new(
+            key,
+            format!("is {v}: use a whole number from {lo} to {hi}"),
+        ))
+    }
+}
+
+fn window(key: &str, spec: Option<&str>) -> Result<Window, SceneError> {
+    Window::parse(spec.unwrap_or("uniform")).map_err(|e| SceneError::new(key, e.0))
+}
+
+/// Validates a raw scene and fills its defaults.
+pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
+    let r = &raw.radar;
+    let radar = Radar {
+        carrier_hz: positive("radar.carrier_hz", r.carrier_hz)?,
+        bandwidth_hz: positive("radar.bandwidth_hz", r.bandwidth_hz)?,
+        sample_rate_hz: positive("radar.sample_rate_hz", r.sample_rate_hz)?,
+        pulse_len_s: positive("radar.pulse_len_s", r.pulse_len_s)?,
+        prf_hz: positive("radar.prf_hz", r.prf_hz)?,
+        antenna_length_m: positive("radar.antenna_length_m", r.antenna_length_m)?,
+        allow_azimuth_aliasing: r.allow_azimuth_aliasing.unwrap_or(false),
+    };
+    let p = &raw.platform;
+    let platform = Platform {
+        speed_mps: positive("platform.speed_mps", p.speed_mps)?,
+        altitude_m: positive("platform.altitude_m", p.altitude_m)?,
+        duration_s: positive("platform.duration_s", p.duration_s)?,
+    };
+    let swath = Swath {
+        near_range_m: positive("swath.near_range_m", raw.swath.near_range_m)?,
+        far_range_m: positive("swath.far_range_m", raw.swath.far_range_m)?,
+    };
+
+    if radar.carrier_hz <= radar.bandwidth_hz {
+        return Err(SceneError::new(
+            "radar.bandwidth_hz",
+            format!(
+                "{} Hz is not below the carrier {} Hz: the baseband model needs B < f0",
+                radar.bandwidth_hz, radar.carrier_hz
+            ),
+        ));
+    }
+    if radar.sample_rate_hz < radar.bandwidth_hz {
+        return Err(SceneError::new(
+            "radar.sample_rate_hz",
+            format!(
+                "{} Hz is below radar.bandwidth_hz = {} Hz: complex sampling needs fs ≥ B; \
+                 raise it (1.2 B is usual)",
+                radar.sample_rate_hz, radar.bandwidth_hz
+            ),
+        ));
+    }
+    if radar.bandwidth_hz * radar.pulse_len_s < 2.0 {
+        return Err(SceneError::new(
+            "radar.pulse_len_s",
+            format!(
+                "the time-bandwidth product B·Tp = {:.2} is below 2: a chirp needs more; \
+                 lengthen the pulse or widen the band",
+                radar.bandwidth_hz * radar.pulse_len_s
+            ),
+        ));
+    }
+    if radar.antenna_length_m <= radar.wavelength_m() {
+        return Err(SceneError::new(
+            "radar.antenna_length_m",
+            format!(
+                "{} m is not longer than the wavelength {:.4} m: the beam model needs La > λ",
+                radar.antenna_length_m,
+                radar.wavelength_m()
+            ),
+        ));
+    }
+    let doppler_extent_hz = 4.0 * platform.speed_mps / radar.antenna_length_m;
+    if radar.prf_hz < doppler_extent_hz && !radar.allow_azimuth_aliasing {
+        return Err(SceneError::new(
+            "radar.prf_hz",
+            format!(
+                "{} Hz is below the main-lobe Doppler extent {:.1} Hz (4 v / La): raise it, or \
+                 set radar.allow_azimuth_aliasing = true to study ambiguities",
+                radar.prf_hz, doppler_extent_hz
+            ),
+        ));
+    }
+    if swath.near_range_m >= swath.far_range_m {
+        return Err(SceneError::new(
+            "swath.near_range_m",
+            format!(
+                "{} m is not below swath.far_range_m = {} m: swap or fix them",
+                swath.near_range_m, swath.far_range_m
+            ),
+        ));
+    }
+    if swath.near_range_m <= platform.altitude_m {
+        return Err(SceneError::new(
+            "swath.near_range_m",
+            format!(
+                "{} m is not beyond platform.altitude_m = {} m: no ground point lies at that \
+                 slant range; raise the near range",
+                swath.near_range_m, platform.altitude_m
+            ),
+        ));
+    }
+    let window_s = 2.0 * (swath.far_range_m - swath.near_range_m) / C_MPS + radar.pulse_len_s;
+    let pri_s = 1.0 / radar.prf_hz;
+    if window_s + radar.pulse_len_s > pri_s {
+        return Err(SceneError::new(
+            "radar.pulse_len_s",
+            format!(
+                "the receive window ({:.2} µs: swath plus one pulse) and the pulse ({:.2} µs) \
+                 do not fit in the pulse interval {:.2} µs: shorten the pulse, narrow the \
+                 swath or lower radar.prf_hz",
+                window_s * 1e6,
+                radar.pulse_len_s * 1e6,
+                pri_s * 1e6
+            ),
+        ));
+    }
+    if 2.0 * swath.near_range_m / C_MPS < radar.pulse_len_s {
+        return Err(SceneError::new(
+            "radar.pulse_len_s",
+            format!(
+                "{} µs is longer than the near-range echo delay: the echo would arrive while \
+                 transmitting; shorten the pulse or move swath.near_range_m out",
+                radar.pulse_len_s * 1e6
+            ),
+        ));
+    }
+
+    let pr = &raw.processing;
+    let processing = Processing {
+        range_window: window("processing.range_window", pr.range_window.as_deref())?,
+        azimuth_window: window("processing.azimuth_window", pr.azimuth_window.as_deref())?,
+        range_filter: match pr.range_filter.as_deref().unwrap_or("equalised") {
+            "equalised" => RangeFilter::Equalised,
+            "matched" => RangeFilter::Matched,
+            other => {
+                return Err(SceneError::new(
+                    "processing.range_filter",
+                    format!("'{other}' is not a range filter: use equalised or matched"),
+                ));
+            }
+        },
+        upsample: int_in("processing.upsample", pr.upsample.unwrap_or(16), 1, 64)?,
+        rcmc_taps: {
+            let t = int_in("processing.rcmc_taps", pr.rcmc_taps.unwrap_or(16), 2, 64)?;
+            if t % 2 != 0 {
+                return Err(SceneError::new(
+                    "processing.rcmc_taps",
+                    format!("is {t}: use an even number (16 or more is accurate, MODEL.md §7)"),
+                ));
+            }
+            t
+        },
+        moco: match pr.moco.as_deref().unwrap_or("second") {
+            "none" => MocoOrder::None,
+            "first" => MocoOrder::First,
+            "second" => MocoOrder::Second,
+            other => {
+                return Err(SceneError::new(
+                    "processing.moco",
+                    format!("'{other}' is not a MoCo order: use none, first or second"),
+                ));
+            }
+        },
+        focuser: match pr.focuser.as_deref().unwrap_or("rda") {
+            "rda" => Focuser::RangeDoppler,
+            "bp" => Focuser::Backprojection,
+            other => {
+                return Err(SceneError::new(
+                    "processing.focuser",
+                    format!("'{other}' is not a focuser: use rda or bp"),
+                ));
+            }
+        },
+        src: pr.src.unwrap_or(true),
+        chip_size: int_in("processing.chip_size", pr.chip_size.unwrap_or(64), 16, 256)?,
+        search_azimuth_m: positive(
+            "processing.search_azimuth_m",
+            pr.search_azimuth_m.unwrap_or(100.0),
+        )?,
+        search_range_m: positive(
+            "processing.search_range_m",
+            pr.search_range_m.unwrap_or(30.0),
+        )?,
+    };
+    let noise = Noise {
+        snr_db: match raw.noise.snr_db {
+            Some(v) => Some(finite("noise.snr_db", v)?),
+            None => None,
+        },
+    };
+
+    let motion = validate_motion(raw.motion.as_ref())?;
+    let nav = validate_nav(&raw)?;
+    let fusion_degree = int_in("fusion.degree", raw.fusion.degree.unwrap_or(2), 0, 6)?;
+    if let Some(nav) = &nav {
+        let epochs = (platform.duration_s * nav.geostar.rate_hz).floor() as usize + 1;
+        if epochs <= fusion_degree {
+            return Err(SceneError::new(
+                "fusion.degree",
+                format!(
+                    "{fusion_degree} needs more than {fusion_degree} GEOSTAR epochs, but the \
+                     flight has {epochs}: lower fusion.degree or raise geostar.rate_hz"
+                ),
+            ));
+        }
+    }
+
+    let strategies = match &raw.strategies {
+        Some(list) => list.clone(),
+        None if nav.is_some() => KNOWN_STRATEGIES.iter().map(|s| s.to_string()).collect(),
+        None => vec!["truth".to_string()],
+    };
+    validate_strategies(&strategies, nav.is_some(), "strategies")?;
+
+    let mut scene = Scene {
+        name: raw.name.clone().unwrap_or_else(|| "scene".to_string()),
+        seed: raw.seed.unwrap_or(1),
+        radar,
+        platform,
+        swath,
+        processing,
+        noise,
+        motion,
+        nav,
+        fusion_degree,
+        strategies,
+        targets: Vec::new(),
+    };
+    scene.targets = validate_targets(&scene, &raw.targets)?;
+    Ok(scene)
+}
+
+/// Checks a strategy list against the known names and the sensors the scene has.
+pub fn validate_strategies(list: &[String], has_nav: bool, key: &str) -> Result<(), SceneError> {
+    if list.is_empty() {
+        return Err(SceneError::new(
+            key,
+            "is empty: name at least one strategy, e.g. truth",
+        ));
+    }
+    for s in list {
+        if !KNOWN_STRATEGIES.contains(&s.as_str()) {
+            return Err(SceneError::new(
+                key,
+                format!(
+                    "unknown strategy '{s}': use one of {}",
+                    KNOWN_STRATEGIES.join(", ")
+                ),
+            ));
+        }
+        if !has_nav && matches!(s.as_str(), "imu" | "geostar" | "imu+geostar") {
+            return Err(SceneError::new(
+                key,
+                format!(
+                    "strategy '{s}' needs navigation sensors, but the scene has no [imu], \
+                     [geostar] and [altimeter] sections: add them or run truth/none"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn sinusoids(key: &str, list: &[RawSinusoid]) -> Result<Vec<Sinusoid>, SceneError> {
+    list.iter()
+        .enumerate()
+        .map(|(i, s)| {
+            Ok(Sinusoid {
+                amplitude_m: finite(&format!("{key}[{i}].amplitude_m"), s.amplitude_m)?,
+                frequency_hz: non_negative(&format!("{key}[{i}].frequency_hz"), s.frequency_hz)?,
+                phase_rad: finite(&format!("{key}[{i}].phase_rad"), s.phase_rad)?,
+            })
+        })
+        .collect()
+}
+
+fn validate_motion(raw: Option<&RawMotion>) -> Result<MotionModel, SceneError> {
+    let Some(m) = raw else {
+        return Ok(MotionModel::default());
+    };
+    let mut turbulence = [None, None, None];
+    if let Some(std) = m.turbulence_std_m {
+        let corr = positive(
+            "motion.turbulence_correlation_s",
+            m.turbulence_correlation_s.unwrap_or(1.0),
+        )?;
+        for (axis, s) in std.iter().enumerate() {
+            let s = non_negative(&format!("motion.turbulence_std_m[{axis}]"), *s)?;
+            if s > 0.0 {
+                turbulence[axis] = Some(Turbulence {
+                    std_m: s,
+                    correlation_s: corr,
+                });
+            }
+        }
+    }
+    Ok(MotionModel {
+        cross_track: sinusoids("motion.cross_track", &m.cross_track)?,
+        along_track: sinusoids("motion.along_track", &m.along_track)?,
+        vertical: sinusoids("motion.vertical", &m.vertical)?,
+        turbulence,
+    })
+}
+
+fn polynomial(key: &str, c: Option<&Vec<f64>>) -> Result<[f64; 3], SceneError> {
+    let mut out = [0.0; 3];
+    if let Some(c) = c {
+        if c.len() > 3 {
+            return Err(SceneError::new(
+                key,
+                format!(
+                    "has {} coefficients: give [c0, c1, c2] of c0 + c1 t + c2 t²",
+                    c.len()
+                ),
+            ));
+        }
+        for (i, v) in c.iter().enumerate() {
+            out[i] = finite(&format!("{key}[{i}]"), *v)?;
+        }
+    }
+    Ok(out)
+}
+
+fn validate_nav(raw: &RawScene) -> Result<Option<NavSensors>, SceneError> {
+    let present = [
+        raw.imu.is_some(),
+        raw.geostar.is_some(),
+        raw.altimeter.is_some(),
+    ];
+    if present.iter().all(|p| !p) {
+        return Ok(None);
+    }
+    let missing: Vec<&str> = ["imu", "geostar", "altimeter"]
+        .iter()
+        .zip(present)
+        .filter(|(_, p)| !p)
+        .map(|(n, _)| *n)
+        .collect();
+    if !missing.is_empty() {
+        return Err(SceneError::new(
+            missing[0],
+            format!(
+                "section [{}] is missing: the navigation sensors come as a set of [imu], \
+                 [geostar] and [altimeter]",
+                missing[0]
+            ),
+        ));
+    }
+    let (imu, geo, alt) = (
+        raw.imu.as_ref().expect("checked above"),
+        raw.geostar.as_ref().expect("checked above"),
+        raw.altimeter.as_ref().expect("checked above"),
+    );
+    let random_kind = match imu.random_kind.as_deref().unwrap_or("gauss-markov") {
+        "gauss-markov" => RandomKind::GaussMarkov,
+        "white" => RandomKind::White,
+        other => {
+            return Err(SceneError::new(
+                "imu.random_kind",
+                format!("'{other}' is not a noise kind: use gauss-markov or white"),
+            ));
+        }
+    };
+    Ok(Some(NavSensors {
+        imu: ImuConfig {
+            rate_hz: positive("imu.rate_hz", imu.rate_hz)?,
+            systematic_m: [
+                polynomial(
+                    "imu.systematic_along_track_m",
+                    imu.systematic_along_track_m.as_ref(),
+                )?,
+                polynomial(
+                    "imu.systematic_cross_track_m",
+                    imu.systematic_cross_track_m.as_ref(),
+                )?,
+                polynomial(
+                    "imu.systematic_vertical_m",
+                    imu.systematic_vertical_m.as_ref(),
+                )?,
+            ],
+            random_std_m: non_negative("imu.random_std_m", imu.random_std_m.unwrap_or(0.0))?,
+            random_kind,
+            random_correlation_s: positive(
+                "imu.random_correlation_s",
+                imu.random_correlation_s.unwrap_or(10.0),
+            )?,
+        },
+        geostar: GeostarConfig {
+            rate_hz: positive("geostar.rate_hz", geo.rate_hz)?,
+            variance_m2: non_negative("geostar.variance_m2", geo.variance_m2)?,
+        },
+        altimeter: AltimeterConfig {
+            rate_hz: positive("altimeter.rate_hz", alt.rate_hz)?,
+            std_m: non_negative("altimeter.std_m", alt.std_m)?,
+        },
+    }))
+}
+
+fn validate_targets(scene: &Scene, raw: &[RawTarget]) -> Result<Vec<Target>, SceneError> {
+    if raw.is_empty() {
+        return Err(SceneError::new(
+            "targets",
+            "the scene has no [[targets]]: add at least one point target to image",
+        ));
+    }
+    let track_end_m = scene.platform.speed_mps * (scene.n_pulses() - 1) as f64 / scene.radar.prf_hz;
+    let mut out: Vec<Target> = Vec::with_capacity(raw.len());
+    for (i, t) in raw.iter().enumerate() {
+        let name = t.name.clone().unwrap_or_else(|| format!("T{}", i + 1));
+        let key = format!("targets[{i}]");
+        for (a, v) in t.position_m.iter().enumerate() {
+            finite(&format!("{key}.position_m[{a}]"), *v)?;
+        }
+        let amplitude = non_negative(&format!("{key}.amplitude"), t.amplitude.unwrap_or(1.0))?;
+        if out.iter().any(|o| o.name == name) {
+            return Err(SceneError::new(
+                format!("{key}.name"),
+                format!("'{name}' is used twice: give every target its own name"),
+            ));
+        }
+        let target = Target {
+            name: name.clone(),
+            position_m: t.position_m,
+            amplitude,
+        };
+        let [x, y, z] = t.position_m;
+        if y <= 0.0 || z >= scene.platform.altitude_m {
+            return Err(SceneError::new(
+                format!("{key}.position_m"),
+                format!(
+                    "target '{name}' must lie on the imaged side (y > 0) and below the \
+                     platform (z < platform.altitude_m)"
+                ),
+            ));
+        }
+        let r = scene.closest_range_m(&target);
+        if r < scene.swath.near_range_m || r > scene.swath.far_range_m {
+            return Err(SceneError::new(
+                format!("{key}.position_m"),
+                format!(
+                    "target '{name}' is at slant range {r:.1} m, outside the swath \
+                     [{}, {}] m: move it or widen swath.near_range_m/far_range_m",
+                    scene.swath.near_range_m, scene.swath.far_range_m
+                ),
+            ));
+        }
+        let half = scene.half_aperture_m(r);
+        if x - half < 0.0 || x + half > track_end_m {
+            return Err(SceneError::new(
+                format!("{key}.position_m"),
+                format!(
+                    "target '{name}' at x = {x:.1} m is not fully illuminated: its main-lobe \
+                     aperture spans x ± {half:.1} m, but the flight covers [0, {track_end_m:.1}] \
+                     m; move it to x in [{half:.1}, {:.1}] or lengthen platform.duration_s",
+                    track_end_m - half
+                ),
+            ));
+        }
+        out.push(target);
+    }
+    Ok(out)
+}

@@ -1,0 +1,249 @@
+//! The focusing core against theory (MODEL.md §7–8): the chirp's matched filter, the ideal
+//! scene with uniform and Taylor weighting across the swath, and the fast echo against the
+//! direct reference. Tolerances are the issue's, which sit above the measurement's own error
+//! (16× upsampling measures IRW to 0.1 % and PSLR to 0.05 dB, MODEL.md §8).
+
+use num_complex::Complex32;
+use rustfft::FftPlanner;
+use sarmoco::echo;
+use sarmoco::focus::range_compression;
+use sarmoco::pipeline::{self, RunResult, Silent};
+use sarmoco::quality::{self, TargetStatus};
+use sarmoco::scene::{self, C_MPS, Scene};
+use sarmoco::trajectory::{self, TrueTrajectory};
+
+fn run(scene: &Scene) -> RunResult {
+    pipeline::run(scene, &["truth".to_string()], &Silent).expect("the ideal scene runs")
+}
+
+fn true_track(scene: &Scene) -> Vec<[f64; 3]> {
+    let grid = scene.data_grid();
+    let t = trajectory::pulse_times_s(grid.n_az, grid.prf_hz);
+    TrueTrajectory::new(
+        &scene.motion,
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+        scene.platform.duration_s,
+        scene.seed,
+    )
+    .expect("trajectory")
+    .sample(&t)
+    .position_m
+}
+
+/// Upsamples one compressed pulse by `factor` from its range spectrum, inserting the zeros at
+/// the spectral minimum (Nyquist, for baseband data), and returns the power.
+fn upsampled_power(spectrum_row: &[Complex32], factor: usize) -> Vec<f64> {
+    let n = spectrum_row.len();
+    let m = n * factor;
+    let mut padded = vec![Complex32::new(0.0, 0.0); m];
+    let half = n / 2;
+    padded[..half].copy_from_slice(&spectrum_row[..half]);
+    padded[m - (n - half)..].copy_from_slice(&spectrum_row[half..]);
+    FftPlanner::new().plan_fft_inverse(m).process(&mut padded);
+    padded.iter().map(|z| z.norm_sqr() as f64).collect()
+}
+
+/// The chirp's compressed response in range for one pulse, measured on its 16×-upsampled cut.
+fn chirp_cut(filter: &str) -> (quality::CutMetrics, f64) {
+    let scene = scene::load("ideal", &[format!("processing.range_filter={filter}")]).unwrap();
+    let mut planner = FftPlanner::new();
+    let grid = scene.data_grid();
+    let raw = echo::synthesize(&scene, &true_track(&scene));
+    let spectrum = range_compression::compress(
+        &raw,
+        &scene.radar,
+        &scene.processing.range_window,
+        scene.processing.range_filter,
+        &mut planner,
+    );
+    // The pulse at the "centre" target's closest approach: t = x / v.
+    let k =
+        (scene.targets[1].position_m[0] / scene.platform.speed_mps * grid.prf_hz).round() as usize;
+    let row = &spectrum.data[k * grid.n_rg..(k + 1) * grid.n_rg];
+    let power = upsampled_power(row, 16);
+    let spacing_m = C_MPS / (2.0 * grid.sample_rate_hz * 16.0);
+    // Keep ±40 m about the peak: the other targets are hundreds of metres away.
+    let peak = power
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(i, _)| i)
+        .unwrap();
+    let half = (40.0 / spacing_m) as usize;
+    let cut = &power[peak - half..peak + half];
+    let m = quality::analyse_cut(cut, spacing_m, None).expect("a measurable main lobe");
+    (m, 0.886 * C_MPS / (2.0 * scene.radar.bandwidth_hz))
+}
+
+/// The plain matched filter `conj(S)` gives the uniform sinc within the issue's ±0.2 dB (the
+/// chirp's Fresnel ripple costs a few hundredths of a dB and ~1 % of IRW at B·Tp = 750); the
+/// equalised filter gives it to the measurement's own precision (0.05 dB, 0.1 %).
+#[test]
+fn chirp_matched_filter_gives_the_uniform_sinc() {
+    for (filter, pslr_tol_db, irw_tol) in [("matched", 0.2, 0.02), ("equalised", 0.05, 0.002)] {
+        let (m, irw_theory) = chirp_cut(filter);
+        assert!(
+            (m.pslr_db + 13.26).abs() <= pslr_tol_db,
+            "{filter} filter: PSLR {:.3} dB, expected −13.26 ± {pslr_tol_db}",
+            m.pslr_db
+        );
+        assert!(
+            (m.irw_m / irw_theory - 1.0).abs() < irw_tol,
+            "{filter} filter: IRW {:.4} m, theory {irw_theory:.4} m ± {:.1} %",
+            m.irw_m,
+            irw_tol * 100.0
+        );
+    }
+}
+
+/// The bounds every target of the uniform ideal scene must meet (issue 2).
+fn assert_uniform_bounds(scene: &Scene, result: &RunResult) {
+    let theory = &result.theory;
+    let irw_range_expected = 0.886 * C_MPS / (2.0 * scene.radar.bandwidth_hz);
+    let s = &result.strategies[0];
+    let cell_rg = theory.irw_range_m.min(s.slc.grid.range_spacing_m);
+    let cell_az = theory.irw_azimuth_m.min(s.slc.grid.azimuth_spacing_m);
+    assert_eq!(s.measurements.len(), scene.targets.len());
+    for m in &s.measurements {
+        let q = &m.quality;
+        let n = &q.name;
+        assert_eq!(
+            q.status,
+            TargetStatus::Ok,
+            "{n}: status {:?} ({:?})",
+            q.status,
+            q.reason
+        );
+        let irw_rg = q.irw_range_m.unwrap();
+        assert!(
+            (irw_rg / irw_range_expected - 1.0).abs() < 0.02,
+            "{n}: range IRW {irw_rg:.4} m, expected 0.886 c/2B = {irw_range_expected:.4} m ± 2 %"
+        );
+        let pslr_rg = q.pslr_range_db.unwrap();
+        assert!(
+            (pslr_rg + 13.26).abs() <= 0.3,
+            "{n}: range PSLR {pslr_rg:.3} dB, expected −13.26 ± 0.3"
+        );
+        let islr_rg = q.islr_range_db.unwrap();
+        assert!(
+            (islr_rg + 10.2).abs() <= 0.5,
+            "{n}: range ISLR {islr_rg:.3} dB, expected −10.2 ± 0.5"
+        );
+        let irw_az = q.irw_azimuth_m.unwrap();
+        assert!(
+            (irw_az / theory.irw_azimuth_m - 1.0).abs() < 0.03,
+            "{n}: azimuth IRW {irw_az:.4} m, theory {:.4} m ± 3 %",
+            theory.irw_azimuth_m
+        );
+        let off_az = q.peak_offset_azimuth_m.unwrap();
+        let off_rg = q.peak_offset_range_m.unwrap();
+        assert!(
+            off_az.abs() < 0.1 * cell_az,
+            "{n}: azimuth peak offset {off_az:.4} m, bound 0.1 cell = {:.4} m",
+            0.1 * cell_az
+        );
+        assert!(
+            off_rg.abs() < 0.1 * cell_rg,
+            "{n}: range peak offset {off_rg:.4} m, bound 0.1 cell = {:.4} m",
+            0.1 * cell_rg
+        );
+    }
+}
+
+#[test]
+fn ideal_scene_uniform_meets_theory_across_the_swath() {
+    let scene = scene::load("ideal", &[]).unwrap();
+    // Near, centre and far: the scene spans the swath.
+    let ranges: Vec<f64> = scene
+        .targets
+        .iter()
+        .map(|t| scene.closest_range_m(t))
+        .collect();
+    let span = ranges.iter().cloned().fold(f64::MIN, f64::max)
+        - ranges.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(
+        span > 0.5 * (scene.swath.far_range_m - scene.swath.near_range_m),
+        "targets span only {span} m"
+    );
+    let result = run(&scene);
+    // Theory itself agrees with MODEL.md §8's uniform row.
+    let b_m = C_MPS / (2.0 * scene.radar.bandwidth_hz);
+    assert!(
+        (result.theory.irw_range_m / b_m - 0.886).abs() < 0.002,
+        "theory range IRW·B {}",
+        result.theory.irw_range_m / b_m
+    );
+    assert!(
+        (result.theory.pslr_range_db + 13.26).abs() < 0.05,
+        "theory range PSLR {}",
+        result.theory.pslr_range_db
+    );
+    assert_uniform_bounds(&scene, &result);
+}
+
+#[test]
+fn ideal_scene_taylor_meets_theory() {
+    let scene = scene::load(
+        "ideal",
+        &[
+            "processing.range_window=taylor".into(),
+            "processing.azimuth_window=taylor".into(),
+        ],
+    )
+    .unwrap();
+    let result = run(&scene);
+    let theory = &result.theory;
+    for m in &result.strategies[0].measurements {
+        let q = &m.quality;
+        let n = &q.name;
+        assert_eq!(q.status, TargetStatus::Ok, "{n}: {:?}", q.reason);
+        let pslr = q.pslr_range_db.unwrap();
+        assert!(
+            (pslr + 35.2).abs() <= 0.7,
+            "{n}: Taylor range PSLR {pslr:.2} dB, expected −35.2 ± 0.7"
+        );
+        let (irw_rg, irw_az) = (q.irw_range_m.unwrap(), q.irw_azimuth_m.unwrap());
+        assert!(
+            (irw_rg / theory.irw_range_m - 1.0).abs() < 0.03,
+            "{n}: Taylor range IRW {irw_rg:.4} m, theory {:.4} m ± 3 %",
+            theory.irw_range_m
+        );
+        assert!(
+            (irw_az / theory.irw_azimuth_m - 1.0).abs() < 0.03,
+            "{n}: Taylor azimuth IRW {irw_az:.4} m, theory {:.4} m ± 3 %",
+            theory.irw_azimuth_m
+        );
+    }
+}
+
+fn relative_l2(a: &[Complex32], b: &[Complex32]) -> f64 {
+    let num: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).norm_sqr() as f64)
+        .sum();
+    let den: f64 = b.iter().map(|y| y.norm_sqr() as f64).sum();
+    (num / den).sqrt()
+}
+
+#[test]
+fn fast_echo_matches_direct_reference() {
+    // Straight track, and a perturbed one, so that the ranges are not a smooth function of k.
+    for set in [
+        vec![],
+        vec![
+            "motion.cross_track=[{amplitude_m = 3.0, frequency_hz = 0.1}, {amplitude_m = 2.0, frequency_hz = 0.4}]".to_string(),
+            "motion.vertical=[{amplitude_m = 0.5, frequency_hz = 0.3, phase_rad = 1.0}]".to_string(),
+        ],
+    ] {
+        let scene = scene::load("ideal", &set).unwrap();
+        let track = true_track(&scene);
+        let fast = echo::synthesize(&scene, &track);
+        let slow = echo::direct(&scene, &track);
+        let err = relative_l2(&fast.data, &slow.data);
+        assert!(err < 1e-4, "fast vs direct echo: relative L2 error {err:.3e} (bound 1e-4), motion {set:?}");
+        let energy: f64 = slow.data.iter().map(|z| z.norm_sqr() as f64).sum();
+        assert!(energy > 0.0, "the reference echo is empty");
+    }
+}
