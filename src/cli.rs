@@ -7,7 +7,8 @@
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use sarmoco::output::{self, image, npy, report};
+use sarmoco::fusion::Strategy;
+use sarmoco::output::{self, figures, image, navplot, npy, report};
 use sarmoco::pipeline::{self, Progress, RunResult};
 use sarmoco::scene::{self, Scene};
 use std::collections::BTreeMap;
@@ -34,8 +35,30 @@ pub struct Cli {
 pub enum Command {
     /// Simulate, focus and score a scene for every strategy; write images, SLCs and reports.
     Run(RunArgs),
+    /// Navigation only (no echoes): the paper's Figs. 4–6 as navigation.png and navigation.csv;
+    /// with --seeds N, each strategy's RMS navigation error over N seeds.
+    Nav(NavArgs),
     /// List the built-in scenes.
     Scenes(CommonArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct NavArgs {
+    /// A built-in scene name or a path to a scene TOML file (it needs [imu], [geostar] and
+    /// [altimeter]).
+    #[arg(default_value = scene::DEFAULT_SCENE)]
+    pub scene: String,
+    /// Override a scene key by dotted path (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Number of seeds: seed, seed + 1, …, seed + N − 1 (each reproducible with --set seed=K).
+    #[arg(long, default_value_t = 1)]
+    pub seeds: usize,
+    /// Write no PNG.
+    #[arg(long)]
+    pub no_images: bool,
+    #[command(flatten)]
+    pub common: CommonArgs,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -106,7 +129,9 @@ impl From<anyhow::Error> for Failure {
 pub fn execute(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Run(args) => run(args),
+        Command::Nav(args) => nav(args),
         Command::Scenes(args) => {
+            let _ = &args.out;
             if !args.quiet {
                 for (name, about, _) in scene::BUILTIN_SCENES {
                     let mark = if *name == scene::DEFAULT_SCENE {
@@ -174,10 +199,7 @@ fn run(args: RunArgs) -> Result<(), Failure> {
         .map_err(|e| Failure::input(format!("--out: {e}: choose a directory you can write to")))?;
 
     let bar = Bar::new(args.common.quiet);
-    let result = pipeline::run(&scene, &scene.strategies, &bar).map_err(|e| match e {
-        pipeline::PipelineError::Input(m) => Failure::input(m),
-        pipeline::PipelineError::Runtime(m) => Failure::runtime(m),
-    })?;
+    let result = pipeline::run(&scene, &scene.strategies, &bar).map_err(pipeline_failure)?;
     bar.finish();
 
     let t = Instant::now();
@@ -219,6 +241,27 @@ fn write_products(
             mine.insert("image".to_string(), png);
         }
         files.insert(s.name.clone(), mine);
+    }
+    if !args.no_images && !result.strategies.is_empty() {
+        figures::write_compare_png(&out.join("compare.png"), result, args.dynamic_range_db)?;
+        // The last target along track: the one the IMU drift has grown the most for.
+        if let Some((late, t)) = result
+            .expected
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.azimuth_m.total_cmp(&b.1.azimuth_m))
+        {
+            let name = format!("chips_{}.png", t.name);
+            figures::write_target_chips_png(&out.join(&name), result, late, &result.theory)?;
+            files
+                .entry("all".to_string())
+                .or_default()
+                .insert("late_target_chips".to_string(), name);
+            files
+                .entry("all".to_string())
+                .or_default()
+                .insert("compare".to_string(), "compare.png".to_string());
+        }
     }
     Ok(files)
 }
@@ -284,4 +327,123 @@ fn print_summary(report: &report::Report, out: &Path) {
         );
     }
     println!("wrote {}", out.join("report.md").display());
+}
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = if v.len() > 1 {
+        v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0)
+    } else {
+        0.0
+    };
+    (mean, var.sqrt())
+}
+
+fn nav(args: NavArgs) -> Result<(), Failure> {
+    let scene = scene::load(&args.scene, &args.set)?;
+    if scene.nav.is_none() {
+        return Err(Failure::input(format!(
+            "SCENE: '{}' has no navigation sensors: add [imu], [geostar] and [altimeter], or \
+             use the paper scene",
+            args.scene
+        )));
+    }
+    if args.seeds == 0 {
+        return Err(Failure::input("--seeds: 0 runs nothing: use 1 or more"));
+    }
+    output::ensure_writable_dir(&args.common.out)
+        .map_err(|e| Failure::input(format!("--out: {e}: choose a directory you can write to")))?;
+    let out = &args.common.out;
+    let strategies = Strategy::ALL;
+    let first = pipeline::navigate(&scene, &strategies).map_err(pipeline_failure)?;
+    let track = |s: Strategy| {
+        first
+            .estimates
+            .iter()
+            .find(|(k, _, _)| *k == s)
+            .map(|(_, e, _)| &e.track)
+            .expect("every strategy was estimated")
+    };
+    let plot = navplot::NavigationPlot::from_tracks(
+        &format!(
+            "{}: true cross-track motion against IMU, GEOSTAR and IMU+GEOSTAR (seed {})",
+            scene.name, scene.seed
+        ),
+        &first.truth,
+        track(Strategy::Imu),
+        track(Strategy::Geostar),
+        track(Strategy::ImuGeostar),
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+    )
+    .map_err(Failure::runtime)?;
+    navplot::write_navigation_csv(&out.join("navigation.csv"), &plot).map_err(Failure::runtime)?;
+    if !args.no_images {
+        navplot::write_navigation_png(&out.join("navigation.png"), &plot)
+            .map_err(Failure::runtime)?;
+    }
+
+    use rayon::prelude::*;
+    let runs: Vec<Vec<(Strategy, [f64; 4])>> = (0..args.seeds as u64)
+        .into_par_iter()
+        .map(|i| {
+            let mut sc = scene.clone();
+            sc.seed = scene.seed.wrapping_add(i);
+            pipeline::navigate(&sc, &strategies).map(|n| {
+                n.estimates
+                    .iter()
+                    .map(|(s, _, r)| (*s, [r.x, r.y, r.z, r.los]))
+                    .collect()
+            })
+        })
+        .collect::<Result<_, _>>()
+        .map_err(pipeline_failure)?;
+    let mut summary = serde_json::Map::new();
+    let mut lines = vec![format!(
+        "{:12} {:>18} {:>18} {:>18} {:>18}",
+        "strategy", "rms x (m)", "rms y (m)", "rms z (m)", "rms LOS (m)"
+    )];
+    for (si, s) in strategies.iter().enumerate() {
+        let mut entry = serde_json::Map::new();
+        let mut cells = Vec::new();
+        for (ai, axis) in ["x", "y", "z", "los"].iter().enumerate() {
+            let v: Vec<f64> = runs.iter().map(|r| r[si].1[ai]).collect();
+            let (m, sd) = mean_std(&v);
+            entry.insert(
+                (*axis).to_string(),
+                serde_json::json!({ "mean": m, "std": sd }),
+            );
+            cells.push(format!("{m:>9.4} ± {sd:<7.4}"));
+        }
+        summary.insert(s.to_string(), serde_json::Value::Object(entry));
+        lines.push(format!("{:12} {}", s.to_string(), cells.join(" ")));
+    }
+    let doc = serde_json::json!({
+        "scene": scene.name,
+        "first_seed": scene.seed,
+        "seeds": args.seeds,
+        "nav_rms_error_m": summary,
+    });
+    let text = serde_json::to_string_pretty(&doc).map_err(Failure::runtime)?;
+    output::write_atomic(&out.join("navigation.json"), format!("{text}\n").as_bytes())
+        .map_err(Failure::runtime)?;
+    if !args.common.quiet {
+        println!(
+            "{}: RMS navigation error over {} seed(s) from {} (mean ± std):",
+            scene.name, args.seeds, scene.seed
+        );
+        for l in lines {
+            println!("  {l}");
+        }
+        println!("wrote {}", out.join("navigation.csv").display());
+    }
+    Ok(())
+}
+
+fn pipeline_failure(e: pipeline::PipelineError) -> Failure {
+    match e {
+        pipeline::PipelineError::Input(m) => Failure::input(m),
+        pipeline::PipelineError::Runtime(m) => Failure::runtime(m),
+    }
 }

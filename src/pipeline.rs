@@ -13,7 +13,7 @@
 
 use crate::echo;
 use crate::focus::{Slc, range_compression, range_doppler};
-use crate::fusion::{self, EstimatedTrack, Strategy};
+use crate::fusion::{self, EstimatedTrack, NavRms, Strategy};
 use crate::moco::{self, MocoGeometry};
 use crate::quality::{self, ExpectedTarget, Measurement, QualityConfig, Theory};
 use crate::scene::{MocoOrder, Scene};
@@ -41,6 +41,8 @@ pub struct StrategyOutcome {
     pub entropy: f64,
     pub contrast: f64,
     pub estimate: EstimatedTrack,
+    /// RMS of the estimate against the true track at the pulse times (MODEL.md §6 for `los`).
+    pub nav_rms: NavRms,
 }
 
 /// Everything a run produced, before anything is written.
@@ -252,6 +254,14 @@ pub fn run(
         let t = Instant::now();
         let estimate = estimate(*strategy, scene, nav.as_ref(), &truth, &pulse_t_s)
             .map_err(|e| PipelineError::Input(format!("strategy {name}: {e}")))?;
+        let nav_rms = fusion::nav_rms(
+            &estimate.track,
+            &true_track,
+            scene.swath.reference_range_m(),
+            scene.platform.speed_mps,
+            scene.platform.altitude_m,
+        )
+        .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
         let geometry = MocoGeometry::new(scene, estimate.track.position_m.clone());
         let compensate = scene.processing.moco != MocoOrder::None && !geometry.is_nominal();
         let mut compensated = spectrum.clone();
@@ -278,6 +288,7 @@ pub fn run(
             entropy,
             contrast,
             estimate,
+            nav_rms,
         });
     }
     Ok(RunResult {
@@ -285,5 +296,46 @@ pub fn run(
         expected,
         strategies: outcomes,
         timings_s: timings,
+    })
+}
+
+/// The navigation stage alone, for `sarmoco nav`: the true track and every strategy's estimate
+/// at the pulse times, with their RMS errors.
+pub struct Navigation {
+    pub truth: Track,
+    pub estimates: Vec<(Strategy, EstimatedTrack, NavRms)>,
+}
+
+/// Runs the navigation stages for `strategies` with the scene's seed; no echoes.
+pub fn navigate(scene: &Scene, strategies: &[Strategy]) -> Result<Navigation, PipelineError> {
+    let grid = scene.data_grid();
+    let pulse_t_s = trajectory::pulse_times_s(grid.n_az, grid.prf_hz);
+    let truth = TrueTrajectory::new(
+        &scene.motion,
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+        scene.platform.duration_s,
+        scene.seed,
+    )
+    .map_err(|e| PipelineError::Runtime(e.to_string()))?;
+    let true_track = truth.sample(&pulse_t_s);
+    let nav = simulate_nav(scene, &truth).map_err(|e| PipelineError::Input(e.to_string()))?;
+    let mut estimates = Vec::with_capacity(strategies.len());
+    for &s in strategies {
+        let e = estimate(s, scene, nav.as_ref(), &truth, &pulse_t_s)
+            .map_err(|e| PipelineError::Input(format!("strategy {s}: {e}")))?;
+        let rms = fusion::nav_rms(
+            &e.track,
+            &true_track,
+            scene.swath.reference_range_m(),
+            scene.platform.speed_mps,
+            scene.platform.altitude_m,
+        )
+        .map_err(|e| PipelineError::Runtime(e.to_string()))?;
+        estimates.push((s, e, rms));
+    }
+    Ok(Navigation {
+        truth: true_track,
+        estimates,
     })
 }

@@ -8,6 +8,7 @@
 //! Every file is written to a temporary name in its directory and renamed into place
 //! ([`write_atomic`]), so an interrupted run never leaves a truncated file that looks complete.
 
+pub mod figures;
 pub mod image;
 pub mod navplot;
 pub mod npy;

@@ -20,7 +20,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
-const FONT_NAME: &str = "DejaVu Sans";
+pub(crate) const FONT_NAME: &str = "DejaVu Sans";
 static FONT_BYTES: &[u8] = include_bytes!(concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/assets/DejaVuSans.ttf"
@@ -152,7 +152,7 @@ pub fn write_navigation_csv(path: &Path, data: &NavigationPlot) -> Result<(), St
     })
 }
 
-fn register_font() -> Result<(), String> {
+pub(crate) fn register_font() -> Result<(), String> {
     static REGISTER: Once = Once::new();
     let mut result = Ok(());
     REGISTER.call_once(|| {

@@ -66,11 +66,22 @@ pub struct TargetSummary {
 #[derive(Debug, Clone, Serialize)]
 pub struct StrategyReport {
     pub name: String,
+    /// RMS navigation error of the strategy's track against the truth at the pulse times.
+    pub nav_rms_error_m: NavRmsReport,
     pub entropy: f64,
     pub contrast: f64,
     pub image_grid: ImageGrid,
     pub targets: Vec<TargetQuality>,
     pub files: BTreeMap<String, String>,
+}
+
+/// Per-axis RMS navigation error and the LOS error at the reference range, m.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct NavRmsReport {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub los: f64,
 }
 
 pub fn moco_name(m: MocoOrder) -> &'static str {
@@ -149,6 +160,12 @@ pub fn build(
             .iter()
             .map(|s| StrategyReport {
                 name: s.name.clone(),
+                nav_rms_error_m: NavRmsReport {
+                    x: finite_or_zero(s.nav_rms.x),
+                    y: finite_or_zero(s.nav_rms.y),
+                    z: finite_or_zero(s.nav_rms.z),
+                    los: finite_or_zero(s.nav_rms.los),
+                },
                 entropy: finite_or_zero(s.entropy),
                 contrast: finite_or_zero(s.contrast),
                 image_grid: s.slc.grid,
@@ -231,10 +248,12 @@ pub fn markdown(report: &Report) -> String {
         t.irw_azimuth_m, t.pslr_azimuth_db, t.islr_azimuth_db
     );
     for st in &report.strategies {
+        let n = &st.nav_rms_error_m;
         let _ = writeln!(
             md,
-            "## Strategy `{}`\n\nentropy {:.4}, contrast {:.3}\n",
-            st.name, st.entropy, st.contrast
+            "## Strategy `{}`\n\nentropy {:.4}, contrast {:.3}; navigation RMS error x {:.3} m, \
+             y {:.3} m, z {:.3} m, LOS at the reference range {:.3} m\n",
+            st.name, st.entropy, st.contrast, n.x, n.y, n.z, n.los
         );
         let _ = writeln!(
             md,

@@ -40,7 +40,7 @@ pub const BUILTIN_SCENES: &[(&str, &str, &str)] = &[
 ];
 
 /// The scene `sarmoco run` runs when none is named.
-pub const DEFAULT_SCENE: &str = "ideal";
+pub const DEFAULT_SCENE: &str = "paper";
 
 /// A scene input error: the key it concerns and what to do about it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

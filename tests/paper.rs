@@ -1,0 +1,290 @@
+//! The seed scenario (`paper.toml`) through to the image (issue 3): two-step MoCo with the true
+//! track undoes the paper's metre-scale motion, up to the aperture-dependent residual that the
+//! test predicts from the true track; second order matters far from the reference range; and
+//! the strategies fall in the order the physics predicts. Tolerances are derived in each test.
+
+use num_complex::Complex;
+use sarmoco::echo::sinc;
+use sarmoco::moco;
+use sarmoco::pipeline::{self, RunResult, Silent};
+use sarmoco::quality::{self, TargetStatus};
+use sarmoco::scene::{self, Scene};
+use sarmoco::trajectory::{TrueTrajectory, nominal_position_m};
+
+fn strategies(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+fn run(scene: &Scene, list: &[&str]) -> RunResult {
+    pipeline::run(scene, &strategies(list), &Silent).expect("the scene runs")
+}
+
+fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// The predicted azimuth response of target `i` after MoCo along the true track: the
+/// transform of the processed weighting times the phase that MoCo leaves (MODEL.md §6).
+/// `moco_range_m(r_target)` is the range at which the applied correction is evaluated: the
+/// target's own range for two-step MoCo, the reference range for first order only.
+fn predicted_azimuth_cut(
+    scene: &Scene,
+    i: usize,
+    moco_range_m: &dyn Fn(f64) -> f64,
+) -> quality::CutMetrics {
+    let truth = TrueTrajectory::new(
+        &scene.motion,
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+        scene.platform.duration_s,
+        scene.seed,
+    )
+    .unwrap();
+    let t = &scene.targets[i];
+    let r0 = scene.closest_range_m(t);
+    let v = scene.platform.speed_mps;
+    let h = scene.platform.altitude_m;
+    let lambda = scene.radar.wavelength_m();
+    let la = scene.radar.antenna_length_m;
+    let band = scene.azimuth_band_hz();
+    let window = scene.processing.azimuth_window.clone();
+    let r_moco = moco_range_m(r0);
+    // Residual range error at slow time t: true range change minus the applied correction.
+    let residual_m = |time: f64| {
+        let p = truth.position_m(time);
+        let n = nominal_position_m(time, v, h);
+        (dist(&p, &t.position_m) - dist(&n, &t.position_m)) - moco::los_error_m(&p, &n, r_moco)
+    };
+    // Doppler f ↔ slow time by stationary phase on the nominal geometry:
+    // f = 2v sin φ / λ, sin φ = (x_T − v t)/R, so v t = x_T − R0 tan φ.
+    let weight = move |f: f64| {
+        let s = f * lambda / (2.0 * v);
+        let time = (t.position_m[0] - r0 * s / (1.0 - s * s).sqrt()) / v;
+        let phase = -4.0 * std::f64::consts::PI * residual_m(time) / lambda;
+        let amp = window.weight(f / band) * sinc(la * f / (2.0 * v)).powi(2);
+        Complex::from_polar(amp, phase)
+    };
+    quality::theory_cut(&weight, band, v, None).expect("a measurable predicted response")
+}
+
+#[test]
+fn truth_moco_undoes_the_papers_motion() {
+    let moving = scene::load("paper", &[]).unwrap();
+    let still = scene::load("paper", &["motion.cross_track=[]".into()]).unwrap();
+    let a = run(&moving, &["truth"]);
+    let b = run(&still, &["truth"]);
+    for (m, s) in a.strategies[0]
+        .measurements
+        .iter()
+        .zip(&b.strategies[0].measurements)
+    {
+        let (m, s) = (&m.quality, &s.quality);
+        let n = &m.name;
+        assert_eq!(m.status, TargetStatus::Ok, "{n}: {:?}", m.reason);
+        for (what, got, want) in [
+            ("range IRW", m.irw_range_m, s.irw_range_m),
+            ("azimuth IRW", m.irw_azimuth_m, s.irw_azimuth_m),
+        ] {
+            let (got, want) = (got.unwrap(), want.unwrap());
+            assert!(
+                (got / want - 1.0).abs() < 0.03,
+                "{n}: {what} {got:.4} m with motion + truth MoCo, {want:.4} m without motion (±3 %)"
+            );
+        }
+        let (p, q) = (m.pslr_range_db.unwrap(), s.pslr_range_db.unwrap());
+        assert!(
+            (p - q).abs() <= 0.5,
+            "{n}: range PSLR {p:.2} dB with motion, {q:.2} dB without (±0.5 dB)"
+        );
+    }
+}
+
+/// Two-step MoCo corrects the LOS at beam centre; the LOS turns across the beam, so about
+/// `dy sin θ φ²/2` is left. The test predicts each target's azimuth PSLR from that residual,
+/// computed from the true track, and the measurement must agree within 1.5 dB.
+#[test]
+fn two_step_residual_predicts_the_truth_azimuth_pslr() {
+    let scene = scene::load("paper", &[]).unwrap();
+    let result = run(&scene, &["truth"]);
+    let ideal = result.theory.pslr_azimuth_db;
+    let mut lifts = Vec::new();
+    for (i, m) in result.strategies[0].measurements.iter().enumerate() {
+        let q = &m.quality;
+        let measured = q.pslr_azimuth_db.expect("truth focuses every target");
+        let predicted = predicted_azimuth_cut(&scene, i, &|r| r).pslr_db;
+        lifts.push(measured - ideal);
+        eprintln!(
+            "{}: truth azimuth PSLR {measured:.2} dB, predicted {predicted:.2} dB, ideal {ideal:.2} dB",
+            q.name
+        );
+        assert!(
+            (measured - predicted).abs() <= 1.5,
+            "{}: azimuth PSLR measured {measured:.2} dB, predicted from the two-step residual \
+             {predicted:.2} dB (ideal {ideal:.2} dB), bound 1.5 dB",
+            q.name
+        );
+    }
+    // The residual does lift the sidelobes, as MODEL.md §6 says (by roughly 1–6 dB).
+    let max_lift = lifts.iter().cloned().fold(f64::MIN, f64::max);
+    assert!(
+        max_lift > 1.0,
+        "the two-step residual should lift some azimuth PSLR by > 1 dB; lifts {lifts:.2?}"
+    );
+}
+
+/// First-order MoCo corrects at the reference range only; a target 1.05 km nearer keeps
+/// `4π/λ [Δr(t; r) − Δr(t; r_ref)]`. With a 0.7 m cross-track sinusoid peaking at the target's
+/// time this is a quadratic phase of a few radians over the aperture. The test predicts the
+/// first-order peak loss from it and checks that second order removes it.
+#[test]
+fn second_order_moco_matters_far_from_the_reference_range() {
+    let set = [
+        "platform.duration_s=10",
+        "swath.near_range_m=8900",
+        "swath.far_range_m=11100",
+        // 0.7 sin(0.2πt − π/2): its crest at t = 5 s, where the target is seen.
+        "motion.cross_track=[{amplitude_m = 0.7, frequency_hz = 0.1, phase_rad = -1.5707963267948966}]",
+        "targets=[{name = \"far-from-ref\", position_m = [750.0, 7423.106, 0.0]}]",
+    ];
+    let second = scene::load(
+        "paper",
+        &set.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
+    )
+    .unwrap();
+    let mut first_set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    first_set.push("processing.moco=first".into());
+    let first = scene::load("paper", &first_set).unwrap();
+    let r_ref = second.swath.reference_range_m();
+    let r_t = second.closest_range_m(&second.targets[0]);
+    assert!(
+        (r_ref - r_t).abs() >= 1000.0,
+        "target only {} m from r_ref",
+        (r_ref - r_t).abs()
+    );
+
+    let a = run(&second, &["truth"]);
+    let b = run(&first, &["truth"]);
+    let (qa, qb) = (
+        &a.strategies[0].measurements[0].quality,
+        &b.strategies[0].measurements[0].quality,
+    );
+    assert_eq!(qa.status, TargetStatus::Ok, "second order: {:?}", qa.reason);
+    let irw = qa.irw_azimuth_m.unwrap();
+    assert!(
+        (irw / a.theory.irw_azimuth_m - 1.0).abs() < 0.03,
+        "second order: azimuth IRW {irw:.4} m, theory {:.4} m ± 3 %",
+        a.theory.irw_azimuth_m
+    );
+    let measured_loss_db = qa.peak_db.unwrap()
+        - qb.peak_db
+            .unwrap_or_else(|| panic!("first order: no peak ({:?})", qb.reason));
+    let with_second = predicted_azimuth_cut(&second, 0, &|r| r);
+    let with_first = predicted_azimuth_cut(&first, 0, &|_| r_ref);
+    let predicted_loss_db = 10.0 * (with_second.peak_power / with_first.peak_power).log10();
+    assert!(
+        predicted_loss_db > 1.0,
+        "the set-up should predict a clear first-order loss, got {predicted_loss_db:.2} dB"
+    );
+    assert!(
+        (measured_loss_db - predicted_loss_db).abs() <= 0.5,
+        "first order loses {measured_loss_db:.2} dB of peak against second order; the residual \
+         phase predicts {predicted_loss_db:.2} dB (bound 0.5 dB)"
+    );
+    let (irw_first, irw_second) = (qb.irw_azimuth_m.unwrap(), irw);
+    eprintln!(
+        "target {:.0} m from r_ref: first order loses {measured_loss_db:.2} dB of peak \
+         (predicted {predicted_loss_db:.2} dB); azimuth IRW first {irw_first:.4} m, second \
+         {irw_second:.4} m, theory {:.4} m",
+        (r_ref - r_t).abs(),
+        a.theory.irw_azimuth_m
+    );
+    assert!(
+        irw_first > 1.05 * irw_second,
+        "first order azimuth IRW {irw_first:.4} m should exceed second order's {irw_second:.4} m \
+         by > 5 %"
+    );
+}
+
+/// `truth` focuses every target; `imu+geostar` beats `imu` on the late targets in azimuth peak
+/// offset and IRW; `none` and `geostar` do not focus and say so through `status`.
+fn assert_ordering(seed: u64) {
+    let scene = scene::load("paper", &[format!("seed={seed}")]).unwrap();
+    let result = run(&scene, &["none", "imu", "geostar", "imu+geostar", "truth"]);
+    let by_name = |n: &str| result.strategies.iter().find(|s| s.name == n).unwrap();
+    for m in &by_name("truth").measurements {
+        assert_eq!(
+            m.quality.status,
+            TargetStatus::Ok,
+            "seed {seed}, truth, {}: {:?}",
+            m.quality.name,
+            m.quality.reason
+        );
+    }
+    for s in ["none", "geostar"] {
+        for m in &by_name(s).measurements {
+            assert_ne!(
+                m.quality.status,
+                TargetStatus::Ok,
+                "seed {seed}: {s} reports {} as focused (IRW az {:?})",
+                m.quality.name,
+                m.quality.irw_azimuth_m
+            );
+        }
+    }
+    let late_x_m = 0.6 * scene.platform.speed_mps * scene.platform.duration_s;
+    let (imu, fused) = (by_name("imu"), by_name("imu+geostar"));
+    for (i, t) in scene
+        .targets
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| t.position_m[0] > late_x_m)
+    {
+        let (a, b) = (&imu.measurements[i].quality, &fused.measurements[i].quality);
+        let fused_off = b
+            .peak_offset_azimuth_m
+            .expect("imu+geostar measures the late targets")
+            .abs();
+        let fused_irw = b.irw_azimuth_m.unwrap();
+        if let (Some(imu_off), Some(imu_irw)) = (a.peak_offset_azimuth_m, a.irw_azimuth_m) {
+            assert!(
+                fused_off < imu_off.abs(),
+                "seed {seed}, {}: imu+geostar azimuth offset {fused_off:.2} m, imu {imu_off:.2} m",
+                t.name
+            );
+            assert!(
+                fused_irw < imu_irw,
+                "seed {seed}, {}: imu+geostar azimuth IRW {fused_irw:.3} m, imu {imu_irw:.3} m",
+                t.name
+            );
+        }
+    }
+}
+
+#[test]
+fn strategies_fall_in_the_predicted_order_default_seed() {
+    assert_ordering(1);
+}
+
+#[test]
+fn strategies_fall_in_the_predicted_order_across_five_seeds() {
+    for seed in 2..=6 {
+        assert_ordering(seed);
+    }
+}
+
+/// Reading the paper's Δp1 as white noise at the IMU rate: σ = 0.1 m is 40 rad of phase, which
+/// no fusion of a low-order polynomial can remove (MODEL.md §4).
+#[test]
+fn white_imu_noise_leaves_imu_geostar_unfocused() {
+    let scene = scene::load("paper", &["imu.random_kind=white".into()]).unwrap();
+    let result = run(&scene, &["imu+geostar"]);
+    for m in &result.strategies[0].measurements {
+        assert_ne!(
+            m.quality.status,
+            TargetStatus::Ok,
+            "{} focused with white IMU noise (IRW az {:?})",
+            m.quality.name,
+            m.quality.irw_azimuth_m
+        );
+    }
+}
