@@ -558,6 +558,8 @@ mod tests {
     const GEOSTAR_VAR_M2: f64 = 10.0;
     const IMU_RANDOM_STD_M: f64 = 0.1;
     const IMU_CORRELATION_S: f64 = 10.0;
+    /// The default, smooth second-order Gauss-Markov error (MODEL.md §4).
+    const IMU_KIND: RandomKind = RandomKind::GaussMarkov;
     const DEGREE: usize = 2;
     const N_SEEDS: u64 = 1000;
 
@@ -586,7 +588,7 @@ mod tests {
                 rate_hz: 50.0,
                 systematic_m: [[0.0; 3], [0.0, 0.1, 0.01], [0.0; 3]],
                 random_std_m: IMU_RANDOM_STD_M,
-                random_kind: RandomKind::GaussMarkov,
+                random_kind: IMU_KIND,
                 random_correlation_s: IMU_CORRELATION_S,
             },
             GeostarConfig {
@@ -662,27 +664,32 @@ mod tests {
 
     /// Exact variance at each `eval` time of a stationary Gauss-Markov error minus its own LS
     /// polynomial projection on `epochs`: `K(t,t) − 2 w(t)ᵀk(t) + w(t)ᵀ K w(t)` with
-    /// `w(t) = X (XᵀX)⁻¹ x(t)` the fit's evaluation weights.
-    fn gm_residual_variance(epochs: &[f64], eval: &[f64], std_m: f64, tau_s: f64) -> Vec<f64> {
+    /// `w(t) = X (XᵀX)⁻¹ x(t)` the fit's evaluation weights and `K(s) = σ² ρ(s)` the kind's
+    /// covariance (second order: `ρ(s) = (1 + |s|/τc) e^{−|s|/τc}`; first: `e^{−|s|/τ}`).
+    fn gm_residual_variance(
+        kind: RandomKind,
+        epochs: &[f64],
+        eval: &[f64],
+        std_m: f64,
+        tau_s: f64,
+    ) -> Vec<f64> {
+        let cov = |s: f64| std_m * std_m * kind.autocorrelation(s, tau_s);
         let (c, s) = time_scale(epochs);
         let x = design(epochs, DEGREE, c, s);
         let a = (x.transpose() * &x).try_inverse().unwrap();
         let g = &x * &a; // n × p: w(t) = G x(t)
-        let k = DMatrix::from_fn(epochs.len(), epochs.len(), |i, j| {
-            std_m * std_m * (-(epochs[i] - epochs[j]).abs() / tau_s).exp()
-        });
+        let k = DMatrix::from_fn(
+            epochs.len(),
+            epochs.len(),
+            |i, j| cov(epochs[i] - epochs[j]),
+        );
         let gkg = g.transpose() * &k * &g;
         eval.iter()
             .map(|&t| {
                 let xt = DVector::from_vec(legendre((t - c) / s, DEGREE));
-                let kt = DVector::from_iterator(
-                    epochs.len(),
-                    epochs
-                        .iter()
-                        .map(|&e| std_m * std_m * (-(t - e).abs() / tau_s).exp()),
-                );
+                let kt = DVector::from_iterator(epochs.len(), epochs.iter().map(|&e| cov(t - e)));
                 let cross = (g.transpose() * kt).dot(&xt);
-                std_m * std_m - 2.0 * cross + (xt.transpose() * &gkg * &xt)[(0, 0)]
+                cov(0.0) - 2.0 * cross + (xt.transpose() * &gkg * &xt)[(0, 0)]
             })
             .collect()
     }
@@ -742,7 +749,8 @@ mod tests {
         let ls_rms = ls_theory_rms_m(&epochs, DEGREE, GEOSTAR_VAR_M2, &t);
         let brief_expected = (ls_rms.powi(2) + IMU_RANDOM_STD_M.powi(2)).sqrt();
         // Exact: LS noise plus the part of the GM error the quadratic does not absorb.
-        let gm_res = gm_residual_variance(&epochs, &t, IMU_RANDOM_STD_M, IMU_CORRELATION_S);
+        let gm_res =
+            gm_residual_variance(IMU_KIND, &epochs, &t, IMU_RANDOM_STD_M, IMU_CORRELATION_S);
         let exact = (ls_rms.powi(2) + mean(&gm_res)).sqrt();
         let mc = monte_carlo();
         let measured = mean(&mc.fused_ms).sqrt();
@@ -764,7 +772,13 @@ mod tests {
 
         let eval = [t[0], t[t.len() / 2], t[t.len() - 1]];
         let lev = ls_leverage(&epochs, DEGREE, &eval).unwrap();
-        let gm_pt = gm_residual_variance(&epochs, &eval, IMU_RANDOM_STD_M, IMU_CORRELATION_S);
+        let gm_pt = gm_residual_variance(
+            IMU_KIND,
+            &epochs,
+            &eval,
+            IMU_RANDOM_STD_M,
+            IMU_CORRELATION_S,
+        );
         // Sample std over N seeds has relative std 1/√(2N) ≈ 2.2 %; allow 4σ.
         let tol = 4.0 / (2.0 * N_SEEDS as f64).sqrt();
         for (j, label) in ["start", "mid-flight", "end"].iter().enumerate() {

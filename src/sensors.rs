@@ -4,9 +4,22 @@
 //!
 //! - **IMU**, at `imu.rate_hz`: `p_imu = P(t) + e_sys(t) + e_rand(t)` (the seed paper's eq. 7).
 //!   `e_sys` is the polynomial `c0 + c1 t + c2 t²` per axis. `e_rand` (the paper's `Δp1`) is
-//!   applied independently on all three axes with the same standard deviation: either a
-//!   stationary first-order Gauss-Markov process (smooth, as the residual of an integrated
-//!   inertial solution is) or white noise at the IMU rate.
+//!   applied independently on all three axes with the same standard deviation σ, as one of
+//!   the [`RandomKind`]s:
+//!   - `gauss-markov` (default): a stationary **critically damped second-order** Gauss-Markov
+//!     process, `x″ + 2x′/τc + x/τc² = w`, autocorrelation `(1 + |s|/τc) e^{−|s|/τc}`, with
+//!     `τc = τ / x₀`, `(1 + x₀) e^{−x₀} = e^{−1}` (x₀ ≈ 2.1462), so that the autocorrelation
+//!     is `e⁻¹` at the configured lag `τ = random_correlation_s`. Its position is
+//!     differentiable, so it is smooth at pulse scales, "as the residual errors of an integrated
+//!     inertial solution are" (MODEL.md §4). Exact discretisation and formulas:
+//!     [`crate::trajectory`] module docs.
+//!   - `gauss-markov-1`: the stationary **first-order** Gauss-Markov process, autocorrelation
+//!     `e^{−|s|/τ}`. Kept to show what a rough error does: it is not differentiable, and at
+//!     lags `s ≪ τ` it is a random walk with increment variance `2σ² s/τ`, so at σ = 0.1 m,
+//!     τ = 10 s it moves ≈ 6.3 mm (0.2 λ at λ = 3.125 cm) per 20 ms IMU step and ≈ 8 cm over a
+//!     3.5 s aperture, which defocuses even the fused track.
+//!   - `white`: independent samples at the IMU rate (rough, and the kind MODEL.md expects to
+//!     leave `imu+geostar` unfocused).
 //! - **GEOSTAR** (Beidou-1 RDSS), at `geostar.rate_hz`: true x and y plus white Gaussian noise
 //!   of the given variance per axis (eq. 8). It measures no height.
 //! - **Altimeter**, at `altimeter.rate_hz`: true z plus white Gaussian noise.
@@ -14,27 +27,85 @@
 //!
 //! ## Random numbers
 //! Every random part has its own ChaCha8 stream of the same seed (`set_stream`), and always
-//! draws one standard normal per sample, whatever its standard deviation. So changing, say,
+//! draws a fixed number of standard normals per sample (one; two for the second-order
+//! Gauss-Markov state), whatever its standard deviation. So changing, say,
 //! the GEOSTAR variance rescales GEOSTAR's noise but leaves the IMU's and altimeter's draws
 //! unchanged: sweeps use common random numbers.
 //!
 //! ## References
 //! - Seed paper (MODEL.md §1), eqs. 7–8.
-//! - Gelb (ed.), *Applied Optimal Estimation*, MIT Press 1974, §3.8 (first-order Gauss-Markov).
+//! - Gelb (ed.), *Applied Optimal Estimation*, MIT Press 1974, §3.8 (first- and second-order
+//!   Gauss-Markov processes).
 
-use crate::trajectory::{Track, TrueTrajectory, gauss_markov_series, sample_count};
+use crate::trajectory::{
+    Track, TrueTrajectory, gauss_markov_autocorrelation, gauss_markov_series,
+    gauss_markov2_autocorrelation, gauss_markov2_series, sample_count,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-/// The kind of the IMU's random error `e_rand` (MODEL.md §4).
+/// The kind of the IMU's random error `e_rand` (MODEL.md §4; see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum RandomKind {
-    /// Stationary first-order Gauss-Markov with `random_correlation_s` (the default).
+    /// Stationary critically damped second-order Gauss-Markov, autocorrelation `e⁻¹` at lag
+    /// `random_correlation_s`: smooth (the default, `"gauss-markov"`).
     #[default]
     GaussMarkov,
-    /// Independent samples at the IMU rate.
+    /// Stationary first-order Gauss-Markov with `random_correlation_s`: rough at short lags
+    /// (`"gauss-markov-1"`).
+    GaussMarkov1,
+    /// Independent samples at the IMU rate (`"white"`).
     White,
+}
+
+impl RandomKind {
+    pub const ALL: [RandomKind; 3] = [
+        RandomKind::GaussMarkov,
+        RandomKind::GaussMarkov1,
+        RandomKind::White,
+    ];
+
+    /// The name used in scene files (`imu.random_kind`).
+    pub fn name(self) -> &'static str {
+        match self {
+            RandomKind::GaussMarkov => "gauss-markov",
+            RandomKind::GaussMarkov1 => "gauss-markov-1",
+            RandomKind::White => "white",
+        }
+    }
+
+    /// The kind with this scene-file name (exact, lower case), if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// Whether `random_correlation_s` is used (and must be positive).
+    pub fn is_correlated(self) -> bool {
+        !matches!(self, RandomKind::White)
+    }
+
+    /// The autocorrelation at lag `lag_s` for correlation time `correlation_s`. For white noise
+    /// it is 1 at lag 0 and 0 elsewhere (independent samples).
+    pub fn autocorrelation(self, lag_s: f64, correlation_s: f64) -> f64 {
+        match self {
+            RandomKind::GaussMarkov => gauss_markov2_autocorrelation(lag_s, correlation_s),
+            RandomKind::GaussMarkov1 => gauss_markov_autocorrelation(lag_s, correlation_s),
+            RandomKind::White => {
+                if lag_s == 0.0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for RandomKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// IMU error model (MODEL.md §4).
@@ -140,7 +211,7 @@ pub fn simulate(
     positive("platform.duration_s", duration_s)?;
     positive("imu.rate_hz", imu.rate_hz)?;
     non_negative("imu.random_std_m", imu.random_std_m)?;
-    if imu.random_kind == RandomKind::GaussMarkov {
+    if imu.random_kind.is_correlated() {
         positive("imu.random_correlation_s", imu.random_correlation_s)?;
     }
     if imu.systematic_m.iter().flatten().any(|c| !c.is_finite()) {
@@ -163,7 +234,14 @@ pub fn simulate(
         .map(|axis| {
             let mut rng = rng_for(seed, STREAM_IMU_RANDOM[axis]);
             match imu.random_kind {
-                RandomKind::GaussMarkov => gauss_markov_series(
+                RandomKind::GaussMarkov => gauss_markov2_series(
+                    n_imu,
+                    dt_imu_s,
+                    imu.random_std_m,
+                    imu.random_correlation_s,
+                    &mut rng,
+                ),
+                RandomKind::GaussMarkov1 => gauss_markov_series(
                     n_imu,
                     dt_imu_s,
                     imu.random_std_m,
@@ -338,7 +416,297 @@ mod tests {
         );
     }
 
-    /// Test 6: the Gauss-Markov process has its std and autocorrelation e⁻¹ at lag τ.
+    /// Relative variance of the sample variance of a stationary Gaussian series with
+    /// autocorrelation `rho(k)` at integer lags: `(2/n) Σ_k ρ_k²` (sum over all k; Priestley
+    /// §5.3). `k_max` must reach where ρ is negligible.
+    fn sample_variance_rel_var(rho: &dyn Fn(i64) -> f64, n: usize, k_max: i64) -> f64 {
+        2.0 / n as f64 * (-k_max..=k_max).map(|k| rho(k).powi(2)).sum::<f64>()
+    }
+
+    /// Bartlett's variance of the lag-`l` sample autocorrelation of a stationary Gaussian series:
+    /// `(1/n) Σ_k [ρ_k² + ρ_{k+l} ρ_{k−l} − 4 ρ_l ρ_k ρ_{k−l} + 2 ρ_k² ρ_l²]`.
+    fn bartlett_var(rho: &dyn Fn(i64) -> f64, l: i64, n: usize, k_max: i64) -> f64 {
+        let rl = rho(l);
+        (-k_max..=k_max)
+            .map(|k| {
+                rho(k).powi(2) + rho(k + l) * rho(k - l) - 4.0 * rl * rho(k) * rho(k - l)
+                    + 2.0 * rho(k).powi(2) * rl * rl
+            })
+            .sum::<f64>()
+            / n as f64
+    }
+
+    /// Sample variance (about the sample mean) and lag-`l` autocorrelations of `x`.
+    fn variance_and_autocorrelations(x: &[f64], lags: &[usize]) -> (f64, Vec<f64>) {
+        let nf = x.len() as f64;
+        let m = x.iter().sum::<f64>() / nf;
+        let var = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / nf;
+        let rhos = lags
+            .iter()
+            .map(|&l| {
+                x.iter()
+                    .zip(&x[l..])
+                    .map(|(a, b)| (a - m) * (b - m))
+                    .sum::<f64>()
+                    / (nf - l as f64)
+                    / var
+            })
+            .collect();
+        (var, rhos)
+    }
+
+    /// The second-order Gauss-Markov process has std σ, velocity std σ/τc, and autocorrelation
+    /// `(1 + s/τc) e^{−s/τc}` (e⁻¹ at lag τ), within Monte Carlo error (4σ); and its first
+    /// sample is already stationary.
+    #[test]
+    fn gauss_markov2_has_its_std_velocity_std_and_correlation_time() {
+        let (dt_s, tau_s, std_m, n) = (0.1, 1.0, 0.1, 2_000_000usize);
+        let x0 = crate::trajectory::gauss_markov2_lag_ratio();
+        assert!(
+            ((1.0 + x0) * (-x0).exp() - (-1.0f64).exp()).abs() < 1e-15
+                && (x0 - 2.1462).abs() < 1e-4,
+            "lag ratio x₀ = {x0}, expected the root ≈ 2.1462 of (1 + x) e^(−x) = e^(−1)"
+        );
+        let tau_c = crate::trajectory::gauss_markov2_time_constant_s(tau_s);
+        let mut rng = rng_for(77, STREAM_IMU_RANDOM[0]);
+        let s = crate::trajectory::gauss_markov2_states(n, dt_s, std_m, tau_s, &mut rng);
+        let x: Vec<f64> = s.iter().map(|s| s[0]).collect();
+        let v: Vec<f64> = s.iter().map(|s| s[1]).collect();
+        assert_eq!(
+            x,
+            gauss_markov2_series(
+                n,
+                dt_s,
+                std_m,
+                tau_s,
+                &mut rng_for(77, STREAM_IMU_RANDOM[0])
+            ),
+            "gauss_markov2_series is not the position of gauss_markov2_states"
+        );
+        let lag_tau = (tau_s / dt_s).round() as usize;
+        let (var, rho) = variance_and_autocorrelations(&x, &[1, lag_tau]);
+        let (var_v, _) = variance_and_autocorrelations(&v, &[]);
+        let a = 1.0 / tau_c;
+        let rho_x = |k: i64| gauss_markov2_autocorrelation(k as f64 * dt_s, tau_s);
+        let rho_v = |k: i64| {
+            let u = a * (k as f64 * dt_s).abs();
+            (1.0 - u) * (-u).exp()
+        };
+        let k_max = (60.0 * tau_c / dt_s) as i64;
+        let std_err = 0.5 * sample_variance_rel_var(&rho_x, n, k_max).sqrt() * std_m;
+        let v_expected = std_m / tau_c;
+        let v_err = 0.5 * sample_variance_rel_var(&rho_v, n, k_max).sqrt() * v_expected;
+        println!(
+            "2nd-order Gauss-Markov (σ = {std_m} m, τ = {tau_s} s, τc = {tau_c:.5} s, \
+             x₀ = {x0:.6}): std {:.5} m (expected {std_m} ± {std_err:.5}), velocity std {:.5} m/s (expected \
+             σ/τc = {v_expected:.5} ± {v_err:.5})",
+            var.sqrt(),
+            var_v.sqrt()
+        );
+        assert!(
+            (var.sqrt() - std_m).abs() < 4.0 * std_err,
+            "GM2 std {:.5} m, expected {std_m} m ± {:.5} (4σ)",
+            var.sqrt(),
+            4.0 * std_err
+        );
+        assert!(
+            (var_v.sqrt() - v_expected).abs() < 4.0 * v_err,
+            "GM2 velocity std {:.5} m/s, expected σ/τc = {v_expected:.5} m/s ± {:.5} (4σ)",
+            var_v.sqrt(),
+            4.0 * v_err
+        );
+        for (j, &l) in [1usize, lag_tau].iter().enumerate() {
+            let expected = rho_x(l as i64);
+            let err = bartlett_var(&rho_x, l as i64, n, k_max).sqrt();
+            println!(
+                "2nd-order Gauss-Markov: lag {:.1} s autocorrelation {:.5} (expected {expected:.5} \
+                 ± {err:.5})",
+                l as f64 * dt_s,
+                rho[j]
+            );
+            assert!(
+                (rho[j] - expected).abs() < 4.0 * err,
+                "GM2 lag-{} s autocorrelation {:.5}, expected {expected:.5} ± {:.5} (4σ)",
+                l as f64 * dt_s,
+                rho[j],
+                4.0 * err
+            );
+        }
+        assert!(
+            (rho_x(lag_tau as i64) - (-1.0f64).exp()).abs() < 1e-12,
+            "theory autocorrelation at lag τ is {}, expected e⁻¹",
+            rho_x(lag_tau as i64)
+        );
+        // Stationary from the first sample: position std σ and velocity std σ/τc over seeds.
+        let m = 4000;
+        let first: Vec<[f64; 2]> = (0..m)
+            .map(|s| {
+                crate::trajectory::gauss_markov2_states(1, dt_s, std_m, tau_s, &mut rng_for(s, 1))
+                    [0]
+            })
+            .collect();
+        let s0 = (first.iter().map(|v| v[0] * v[0]).sum::<f64>() / m as f64).sqrt();
+        let sv0 = (first.iter().map(|v| v[1] * v[1]).sum::<f64>() / m as f64).sqrt();
+        let rel = 4.0 / (2.0 * m as f64).sqrt();
+        assert!(
+            (s0 / std_m - 1.0).abs() < rel && (sv0 / v_expected - 1.0).abs() < rel,
+            "first sample: std {s0:.5} m, velocity std {sv0:.5} m/s; expected {std_m} m and \
+             {v_expected:.5} m/s ± {:.1} % (stationary start)",
+            100.0 * rel
+        );
+    }
+
+    /// Smoothness at SAR scales: over 1.5 s windows of the 50 Hz IMU error (σ = 0.1 m,
+    /// τ = 10 s), the RMS residual after removing a best-fit quadratic.
+    ///
+    /// Theory: for a window `x ~ N(0, R)` with `R_ij = σ² ρ(t_i − t_j)` and the quadratic LS hat
+    /// matrix `H`, the residual is `(I − H) x`, so its expected mean square is
+    /// `tr((I − H) R (I − H)ᵀ) / n`. Windows are disjoint slices of one long series; the Monte
+    /// Carlo error of the mean is estimated by batch means (batches of 40 consecutive windows,
+    /// 60 s), which allows for correlation between neighbouring windows. The smooth default must
+    /// stay below λ/16 at λ = 3.125 cm; the first-order kind must be > 10× rougher.
+    #[test]
+    fn gauss_markov2_is_smooth_at_pulse_scales_and_first_order_is_not() {
+        use nalgebra::{DMatrix, DVector};
+        let (rate_hz, std_m, tau_s, window_s) = (50.0, 0.1, 10.0, 1.5);
+        let dt_s = 1.0 / rate_hz;
+        let n = (window_s * rate_hz) as usize + 1; // 76 samples spanning 1.5 s
+        let (n_windows, batch) = (20_000usize, 40usize);
+        let lambda_m = 0.03125;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * dt_s).collect();
+        let x = DMatrix::from_fn(n, 3, |i, j| {
+            let u = 2.0 * t[i] / window_s - 1.0;
+            u.powi(j as i32)
+        });
+        let hat = &x * (x.transpose() * &x).try_inverse().unwrap() * x.transpose();
+        let p = DMatrix::<f64>::identity(n, n) - hat;
+        let mut rms = Vec::new();
+        for kind in [RandomKind::GaussMarkov, RandomKind::GaussMarkov1] {
+            let r = DMatrix::from_fn(n, n, |i, j| {
+                std_m * std_m * kind.autocorrelation(t[i] - t[j], tau_s)
+            });
+            let m = &p * r * p.transpose();
+            let theory_ms = m.trace() / n as f64;
+            let iid_se = (2.0 * (&m * &m).trace()).sqrt() / n as f64 / (n_windows as f64).sqrt();
+            let mut rng = rng_for(2024, STREAM_IMU_RANDOM[1]);
+            let series = match kind {
+                RandomKind::GaussMarkov => {
+                    gauss_markov2_series(n * n_windows, dt_s, std_m, tau_s, &mut rng)
+                }
+                _ => gauss_markov_series(n * n_windows, dt_s, std_m, tau_s, &mut rng),
+            };
+            let ms: Vec<f64> = series
+                .chunks_exact(n)
+                .map(|w| {
+                    let res = &p * DVector::from_column_slice(w);
+                    res.norm_squared() / n as f64
+                })
+                .collect();
+            let mean_ms = ms.iter().sum::<f64>() / ms.len() as f64;
+            let batch_means: Vec<f64> = ms
+                .chunks_exact(batch)
+                .map(|b| b.iter().sum::<f64>() / batch as f64)
+                .collect();
+            let nb = batch_means.len() as f64;
+            let se = (batch_means
+                .iter()
+                .map(|b| (b - mean_ms).powi(2))
+                .sum::<f64>()
+                / (nb - 1.0)
+                / nb)
+                .sqrt();
+            let (measured, expected) = (mean_ms.sqrt(), theory_ms.sqrt());
+            println!(
+                "{kind}: RMS residual after a quadratic fit over {window_s} s windows: \
+                 {:.4} mm (theory {:.4} mm; MS {mean_ms:.4e} ± {se:.2e} m² by batch means, \
+                 ± {iid_se:.2e} if windows were independent; λ/16 = {:.4} mm)",
+                measured * 1e3,
+                expected * 1e3,
+                lambda_m / 16.0 * 1e3
+            );
+            assert!(
+                (mean_ms - theory_ms).abs() < 4.0 * se,
+                "{kind}: quadratic-fit residual MS {mean_ms:.4e} m² (RMS {:.4} mm), expected \
+                 theory {theory_ms:.4e} m² (RMS {:.4} mm) ± {:.2e} (4σ)",
+                measured * 1e3,
+                expected * 1e3,
+                4.0 * se
+            );
+            rms.push((measured, expected));
+        }
+        let (smooth, rough) = (rms[0], rms[1]);
+        assert!(
+            smooth.0 < lambda_m / 16.0 && smooth.1 < lambda_m / 16.0,
+            "gauss-markov residual RMS {:.4} mm (theory {:.4} mm), expected < λ/16 = {:.4} mm",
+            smooth.0 * 1e3,
+            smooth.1 * 1e3,
+            lambda_m / 16.0 * 1e3
+        );
+        assert!(
+            rough.0 > 10.0 * smooth.0,
+            "gauss-markov-1 residual RMS {:.4} mm is not > 10× gauss-markov's {:.4} mm (theory \
+             ratio {:.1})",
+            rough.0 * 1e3,
+            smooth.0 * 1e3,
+            rough.1 / smooth.1
+        );
+    }
+
+    #[test]
+    fn random_kind_names_round_trip() {
+        for kind in RandomKind::ALL {
+            assert_eq!(RandomKind::from_name(kind.name()), Some(kind));
+            assert_eq!(kind.to_string(), kind.name());
+        }
+        assert_eq!(RandomKind::default(), RandomKind::GaussMarkov);
+        assert_eq!(
+            RandomKind::from_name("gauss-markov"),
+            Some(RandomKind::GaussMarkov)
+        );
+        assert_eq!(
+            RandomKind::from_name("gauss-markov-1"),
+            Some(RandomKind::GaussMarkov1)
+        );
+        assert_eq!(RandomKind::from_name("pink"), None);
+        assert_eq!(RandomKind::White.autocorrelation(0.0, 10.0), 1.0);
+        assert_eq!(RandomKind::White.autocorrelation(0.02, 10.0), 0.0);
+    }
+
+    /// Each kind reaches the IMU track through its own generator on the IMU's stream.
+    #[test]
+    fn imu_random_error_follows_its_kind() {
+        let tr = truth();
+        let (mut imu, g, a) = configs();
+        imu.systematic_m = [[0.0; 3]; 3];
+        for kind in [RandomKind::GaussMarkov, RandomKind::GaussMarkov1] {
+            imu.random_kind = kind;
+            let log = simulate(&tr, 30.0, &imu, &g, &a, 5).unwrap();
+            let n = log.imu.t_s.len();
+            let mut rng = rng_for(5, STREAM_IMU_RANDOM[2]);
+            let expected = match kind {
+                RandomKind::GaussMarkov => gauss_markov2_series(n, 0.02, 0.1, 10.0, &mut rng),
+                _ => gauss_markov_series(n, 0.02, 0.1, 10.0, &mut rng),
+            };
+            for (i, &t) in log.imu.t_s.iter().enumerate() {
+                let e = log.imu.position_m[i][2] - tr.position_m(t)[2];
+                assert!(
+                    (e - expected[i]).abs() < 1e-12,
+                    "{kind}: z error at t = {t} s is {e}, expected {}",
+                    expected[i]
+                );
+            }
+        }
+        imu.random_kind = RandomKind::GaussMarkov1;
+        imu.random_correlation_s = 0.0;
+        let err = simulate(&tr, 30.0, &imu, &g, &a, 5).unwrap_err();
+        assert!(
+            err.to_string().contains("imu.random_correlation_s"),
+            "{err}"
+        );
+    }
+
+    /// Test 6: the first-order Gauss-Markov process (`gauss-markov-1`) has its std and
+    /// autocorrelation e⁻¹ at lag τ.
     ///
     /// Monte Carlo errors for an AR(1) with per-step coefficient `a` over `n` samples: the
     /// sample variance has relative variance `(2/n)(1 + a²)/(1 − a²)`, and the lag-L

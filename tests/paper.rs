@@ -231,33 +231,54 @@ fn assert_ordering(seed: u64) {
             );
         }
     }
+    // Late: the last 40 % of the flight, where the IMU's velocity drift (0.1 + 0.02 t m/s)
+    // has grown to shift targets by tens of metres in azimuth (R0 δv / v, MODEL.md §9).
     let late_x_m = 0.6 * scene.platform.speed_mps * scene.platform.duration_s;
     let (imu, fused) = (by_name("imu"), by_name("imu+geostar"));
-    for (i, t) in scene
-        .targets
-        .iter()
-        .enumerate()
-        .filter(|(_, t)| t.position_m[0] > late_x_m)
-    {
+    let late: Vec<usize> = (0..scene.targets.len())
+        .filter(|&i| scene.targets[i].position_m[0] > late_x_m)
+        .collect();
+    assert!(
+        late.len() >= 2,
+        "paper.toml needs at least two late targets"
+    );
+    let mut irw = [0.0f64; 2];
+    for &i in &late {
+        let name = &scene.targets[i].name;
         let (a, b) = (&imu.measurements[i].quality, &fused.measurements[i].quality);
         let fused_off = b
             .peak_offset_azimuth_m
-            .expect("imu+geostar measures the late targets")
+            .unwrap_or_else(|| {
+                panic!(
+                    "seed {seed}, {name}: imu+geostar unmeasurable: {:?}",
+                    b.reason
+                )
+            })
             .abs();
         let fused_irw = b.irw_azimuth_m.unwrap();
-        if let (Some(imu_off), Some(imu_irw)) = (a.peak_offset_azimuth_m, a.irw_azimuth_m) {
-            assert!(
-                fused_off < imu_off.abs(),
-                "seed {seed}, {}: imu+geostar azimuth offset {fused_off:.2} m, imu {imu_off:.2} m",
-                t.name
-            );
-            assert!(
-                fused_irw < imu_irw,
-                "seed {seed}, {}: imu+geostar azimuth IRW {fused_irw:.3} m, imu {imu_irw:.3} m",
-                t.name
-            );
-        }
+        // An unmeasurable IMU target is beaten by any measured one.
+        let imu_off = a
+            .peak_offset_azimuth_m
+            .map(f64::abs)
+            .unwrap_or(f64::INFINITY);
+        let imu_irw = a.irw_azimuth_m.unwrap_or(f64::INFINITY);
+        assert!(
+            fused_off < imu_off,
+            "seed {seed}, {name}: |azimuth offset| imu+geostar {fused_off:.2} m, imu {imu_off:.2} m"
+        );
+        irw[0] += imu_irw / late.len() as f64;
+        irw[1] += fused_irw / late.len() as f64;
     }
+    // IRW is compared as the mean over the late targets: the IMU's systematic curvature
+    // (2 c2 = 0.02 m/s², about 10 rad at the main-lobe edge) is the same all flight, but the
+    // Gauss-Markov part's own curvature (about σ/τc² ≈ 5 mm/s²) changes from aperture to
+    // aperture and can cancel much of it on a single target.
+    assert!(
+        irw[1] < irw[0],
+        "seed {seed}: mean azimuth IRW of the late targets imu+geostar {:.3} m, imu {:.3} m",
+        irw[1],
+        irw[0]
+    );
 }
 
 #[test]

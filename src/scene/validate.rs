@@ -404,16 +404,16 @@ fn validate_nav(raw: &RawScene) -> Result<Option<NavSensors>, SceneError> {
         raw.geostar.as_ref().expect("checked above"),
         raw.altimeter.as_ref().expect("checked above"),
     );
-    let random_kind = match imu.random_kind.as_deref().unwrap_or("gauss-markov") {
-        "gauss-markov" => RandomKind::GaussMarkov,
-        "white" => RandomKind::White,
-        other => {
-            return Err(SceneError::new(
-                "imu.random_kind",
-                format!("'{other}' is not a noise kind: use gauss-markov or white"),
-            ));
-        }
-    };
+    let kind_name = imu.random_kind.as_deref().unwrap_or("gauss-markov");
+    let random_kind = RandomKind::from_name(kind_name).ok_or_else(|| {
+        SceneError::new(
+            "imu.random_kind",
+            format!(
+                "'{kind_name}' is not a noise kind: use gauss-markov (smooth, second order), \
+                 gauss-markov-1 (first order) or white"
+            ),
+        )
+    })?;
     Ok(Some(NavSensors {
         imu: ImuConfig {
             rate_hz: positive("imu.rate_hz", imu.rate_hz)?,
