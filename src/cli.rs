@@ -85,6 +85,10 @@ pub struct RunArgs {
     /// Write no PNG images (SLCs and reports are still written).
     #[arg(long)]
     pub no_images: bool,
+    /// Focuser: `bp` adds the backprojection image `S/bp` next to every strategy `S`
+    /// (same as --set processing.focuser=bp).
+    #[arg(long, value_parser = ["rda", "bp"])]
+    pub focuser: Option<String>,
     /// Dynamic range of the dB images.
     #[arg(long, default_value_t = 50.0)]
     pub dynamic_range_db: f64,
@@ -184,10 +188,14 @@ impl Progress for Bar {
 }
 
 fn run(args: RunArgs) -> Result<(), Failure> {
-    let mut scene = scene::load(&args.scene, &args.set)?;
+    let mut set = args.set.clone();
+    if let Some(f) = &args.focuser {
+        set.push(format!("processing.focuser={f}"));
+    }
+    let mut scene = scene::load(&args.scene, &set)?;
     if let Some(list) = &args.strategies {
         scene::validate::validate_strategies(list, scene.nav.is_some(), "--strategies")?;
-        scene.strategies = list.clone();
+        scene.strategies = scene::validate::with_focuser(list.clone(), scene.processing.focuser);
     }
     if !(args.dynamic_range_db.is_finite() && args.dynamic_range_db > 0.0) {
         return Err(Failure::input(format!(

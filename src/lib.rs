@@ -8,6 +8,7 @@
 //! row-major `[azimuth][range]` as `Complex<f32>`; geometry, ranges and phases in f64; FFTs
 //! unnormalised forward `exp(−j2πft)`, with every applied scale documented where it is applied.
 
+pub mod autofocus;
 pub mod echo;
 pub mod focus;
 pub mod fusion;
@@ -17,5 +18,6 @@ pub mod pipeline;
 pub mod quality;
 pub mod scene;
 pub mod sensors;
+pub mod strategy;
 pub mod trajectory;
 pub mod window;

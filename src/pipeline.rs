@@ -11,13 +11,15 @@
 //! Focusing sees only the estimated track. The true track reaches it only as the `truth`
 //! strategy's estimate.
 
+use crate::autofocus::{self, AutofocusReport};
 use crate::echo;
-use crate::focus::{Slc, range_compression, range_doppler};
+use crate::focus::{Slc, backprojection, range_compression, range_doppler};
 use crate::fusion::{self, EstimatedTrack, NavRms, Strategy};
 use crate::moco::{self, MocoGeometry};
 use crate::quality::{self, ExpectedTarget, Measurement, QualityConfig, Theory};
-use crate::scene::{MocoOrder, Scene};
+use crate::scene::{Focuser, MocoOrder, Scene};
 use crate::sensors::{self, NavLog};
+use crate::strategy::StrategySpec;
 use crate::trajectory::{self, Track, TrueTrajectory};
 use num_complex::Complex;
 use rayon::prelude::*;
@@ -43,6 +45,8 @@ pub struct StrategyOutcome {
     pub estimate: EstimatedTrack,
     /// RMS of the estimate against the true track at the pulse times (MODEL.md §6 for `los`).
     pub nav_rms: NavRms,
+    /// What autofocus estimated, for `+pga` strategies.
+    pub autofocus: Option<AutofocusReport>,
 }
 
 /// Everything a run produced, before anything is written.
@@ -191,12 +195,9 @@ pub fn run(
     strategies: &[String],
     progress: &dyn Progress,
 ) -> Result<RunResult, PipelineError> {
-    let parsed: Vec<Strategy> = strategies
+    let parsed: Vec<StrategySpec> = strategies
         .iter()
-        .map(|s| {
-            s.parse::<Strategy>()
-                .map_err(|e| PipelineError::Input(e.to_string()))
-        })
+        .map(|s| s.parse::<StrategySpec>().map_err(PipelineError::Input))
         .collect::<Result<_, _>>()?;
     let total = 3 + strategies.len();
     let mut timings: Vec<(String, f64)> = Vec::new();
@@ -249,10 +250,10 @@ pub fn run(
     let expected = expected_targets(scene);
     let qconfig = quality_config(scene);
     let mut outcomes = Vec::with_capacity(parsed.len());
-    for (i, (name, strategy)) in strategies.iter().zip(&parsed).enumerate() {
+    for (i, (name, spec)) in strategies.iter().zip(&parsed).enumerate() {
         progress.stage(4 + i, total, name);
         let t = Instant::now();
-        let estimate = estimate(*strategy, scene, nav.as_ref(), &truth, &pulse_t_s)
+        let estimate = estimate(spec.navigation, scene, nav.as_ref(), &truth, &pulse_t_s)
             .map_err(|e| PipelineError::Input(format!("strategy {name}: {e}")))?;
         let nav_rms = fusion::nav_rms(
             &estimate.track,
@@ -262,19 +263,42 @@ pub fn run(
             scene.platform.altitude_m,
         )
         .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
-        let geometry = MocoGeometry::new(scene, estimate.track.position_m.clone());
-        let compensate = scene.processing.moco != MocoOrder::None && !geometry.is_nominal();
-        let mut compensated = spectrum.clone();
-        if compensate {
-            moco::first_order(&mut compensated, &geometry);
-        }
-        add_time("moco", t);
-
+        add_time("navigation", t);
+        let slc = match spec.focuser {
+            Focuser::RangeDoppler => {
+                let t = Instant::now();
+                let geometry = MocoGeometry::new(scene, estimate.track.position_m.clone());
+                let compensate = scene.processing.moco != MocoOrder::None && !geometry.is_nominal();
+                let mut compensated = spectrum.clone();
+                if compensate {
+                    moco::first_order(&mut compensated, &geometry);
+                }
+                add_time("moco", t);
+                let t = Instant::now();
+                let second =
+                    (compensate && scene.processing.moco == MocoOrder::Second).then_some(&geometry);
+                let slc = range_doppler::focus(compensated, scene, second, &mut planner);
+                add_time("focus", t);
+                slc
+            }
+            Focuser::Backprojection => {
+                let t = Instant::now();
+                let slc = backprojection::focus(
+                    &spectrum,
+                    scene,
+                    &estimate.track.position_m,
+                    &expected,
+                    &mut planner,
+                )
+                .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
+                add_time("focus", t);
+                slc
+            }
+        };
         let t = Instant::now();
-        let second =
-            (compensate && scene.processing.moco == MocoOrder::Second).then_some(&geometry);
-        let slc = range_doppler::focus(compensated, scene, second, &mut planner);
-        add_time("focus", t);
+        let (slc, autofocus) = autofocus::apply(spec.autofocus, slc, scene, &estimate, &truth)
+            .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
+        add_time("autofocus", t);
 
         let t = Instant::now();
         let measurements = score(&slc, &expected, &theory, &qconfig);
@@ -289,6 +313,7 @@ pub fn run(
             contrast,
             estimate,
             nav_rms,
+            autofocus,
         });
     }
     Ok(RunResult {

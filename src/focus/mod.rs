@@ -10,6 +10,7 @@
 //! Every image is on the zero-Doppler grid of MODEL.md §2: row `k` at along-track position
 //! `x = v t_k`, column `j` at slant range `range_origin_m + j · range_spacing_m`.
 
+pub mod backprojection;
 pub mod fft;
 pub mod range_compression;
 pub mod range_doppler;

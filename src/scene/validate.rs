@@ -4,6 +4,7 @@
 use super::raw::*;
 use super::*;
 use crate::sensors::{AltimeterConfig, GeostarConfig, ImuConfig, RandomKind};
+use crate::strategy::StrategySpec;
 use crate::trajectory::{MotionModel, Sinusoid, Turbulence};
 use crate::window::Window;
 
@@ -264,6 +265,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         None => vec!["truth".to_string()],
     };
     validate_strategies(&strategies, nav.is_some(), "strategies")?;
+    let strategies = with_focuser(strategies, processing.focuser);
 
     let mut scene = Scene {
         name: raw.name.clone().unwrap_or_else(|| "scene".to_string()),
@@ -283,7 +285,8 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
     Ok(scene)
 }
 
-/// Checks a strategy list against the known names and the sensors the scene has.
+/// Checks a strategy list against the strategy grammar (`NAV[+pga][/bp]`, see
+/// [`crate::strategy`]) and the sensors the scene has.
 pub fn validate_strategies(list: &[String], has_nav: bool, key: &str) -> Result<(), SceneError> {
     if list.is_empty() {
         return Err(SceneError::new(
@@ -291,17 +294,9 @@ pub fn validate_strategies(list: &[String], has_nav: bool, key: &str) -> Result<
             "is empty: name at least one strategy, e.g. truth",
         ));
     }
-    for s in list {
-        if !KNOWN_STRATEGIES.contains(&s.as_str()) {
-            return Err(SceneError::new(
-                key,
-                format!(
-                    "unknown strategy '{s}': use one of {}",
-                    KNOWN_STRATEGIES.join(", ")
-                ),
-            ));
-        }
-        if !has_nav && matches!(s.as_str(), "imu" | "geostar" | "imu+geostar") {
+    for (i, s) in list.iter().enumerate() {
+        let spec: StrategySpec = s.parse().map_err(|e: String| SceneError::new(key, e))?;
+        if !has_nav && spec.needs_sensors() {
             return Err(SceneError::new(
                 key,
                 format!(
@@ -310,8 +305,33 @@ pub fn validate_strategies(list: &[String], has_nav: bool, key: &str) -> Result<
                 ),
             ));
         }
+        if list[..i].contains(s) {
+            return Err(SceneError::new(
+                key,
+                format!("strategy '{s}' is listed twice: name each once"),
+            ));
+        }
     }
     Ok(())
+}
+
+/// With `processing.focuser = "bp"`, every range-Doppler strategy `S` gets `S/bp` next to it,
+/// so that the report sets the exact focuser beside the approximate one.
+pub fn with_focuser(list: Vec<String>, focuser: Focuser) -> Vec<String> {
+    if focuser != Focuser::Backprojection {
+        return list;
+    }
+    let mut out = Vec::with_capacity(2 * list.len());
+    for s in &list {
+        out.push(s.clone());
+        if !s.ends_with("/bp") {
+            let bp = format!("{s}/bp");
+            if !list.contains(&bp) {
+                out.push(bp);
+            }
+        }
+    }
+    out
 }
 
 fn sinusoids(key: &str, list: &[RawSinusoid]) -> Result<Vec<Sinusoid>, SceneError> {
