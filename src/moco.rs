@@ -23,9 +23,10 @@
 //! not resampled out.
 
 use crate::focus::fft::bin_frequency_hz;
+use crate::focus::phasor::cis;
 use crate::focus::range_compression::RangeSpectrum;
 use crate::scene::{C_MPS, Scene};
-use num_complex::{Complex, Complex32};
+use num_complex::Complex32;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -124,13 +125,16 @@ pub fn first_order(spectrum: &mut RangeSpectrum, geometry: &MocoGeometry) {
             }
             let k_rad_per_hz = 4.0 * PI * dr / C_MPS;
             for (s, f) in row.iter_mut().zip(&freqs) {
-                let z = Complex::<f64>::from_polar(1.0, k_rad_per_hz * f);
-                *s *= Complex32::new(z.re as f32, z.im as f32);
+                *s *= cis(k_rad_per_hz * f);
             }
         });
 }
 
 /// Second-order MoCo phase: `+4π [Δr(t_k; r) − Δr_ref(t_k)] / λ` for a range bin at `r_m`.
+///
+/// For the broadside ground target `T(r) = (x_nom, g, 0)`, `g = sqrt(r² − H²)`, the estimated
+/// range is `|P̂ − T|² = r² + A_k − 2 ŷ_k g` with `A_k = (x̂ − x_nom)² + ŷ² + ẑ² − H²`, so one
+/// square root per sample gives `Δr` exactly (the same value as [`los_error_m`]).
 pub struct SecondOrder<'a> {
     pub geometry: &'a MocoGeometry,
 }
@@ -141,13 +145,62 @@ impl SecondOrder<'_> {
     pub fn apply(&self, series: &mut [Complex32], r_m: f64) {
         let g = self.geometry;
         let scale = 4.0 * PI * g.carrier_hz / C_MPS;
+        let ground_m = (r_m * r_m - g.altitude_m * g.altitude_m).max(0.0).sqrt();
+        let r2 = ground_m * ground_m + g.altitude_m * g.altitude_m;
+        let r = r2.sqrt();
         for (k, s) in series.iter_mut().enumerate() {
-            let residual_m = g.los_error_m(k, r_m) - g.reference_los_error_m(k);
-            if residual_m == 0.0 {
-                continue;
-            }
-            let z = Complex::<f64>::from_polar(1.0, scale * residual_m);
-            *s *= Complex32::new(z.re as f32, z.im as f32);
+            let p = &g.estimated_m[k];
+            let dx = p[0] - g.speed_mps * k as f64 / g.prf_hz;
+            let a = dx * dx + p[1] * p[1] + p[2] * p[2] - g.altitude_m * g.altitude_m;
+            let los_m = (r2 + a - 2.0 * p[1] * ground_m).max(0.0).sqrt() - r;
+            let residual_m = los_m - g.reference_los_m[k];
+            *s *= cis(scale * residual_m);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The one-square-root form of the second-order phase equals the exact `los_error_m`.
+    #[test]
+    fn second_order_phase_matches_the_exact_los_error() {
+        let (v, h, prf, f0) = (150.0, 5000.0, 600.0, 9.6e9);
+        let estimated: Vec<[f64; 3]> = (0..64)
+            .map(|k| {
+                let t = k as f64 / prf;
+                [
+                    v * t + 0.3 * (7.0 * t).sin(),
+                    4.0 * (3.0 * t).cos(),
+                    h - 1.5 * t,
+                ]
+            })
+            .collect();
+        let r_ref = 10_000.0;
+        let mut g = MocoGeometry {
+            estimated_m: estimated,
+            speed_mps: v,
+            altitude_m: h,
+            prf_hz: prf,
+            reference_range_m: r_ref,
+            carrier_hz: f0,
+            reference_los_m: Vec::new(),
+        };
+        g.reference_los_m = (0..64).map(|k| g.los_error_m(k, r_ref)).collect();
+        let r = 8_900.0;
+        let mut series = vec![Complex32::new(1.0, 0.0); 64];
+        SecondOrder { geometry: &g }.apply(&mut series, r);
+        let scale = 4.0 * PI * f0 / C_MPS;
+        for (k, s) in series.iter().enumerate() {
+            let want = scale * (g.los_error_m(k, r) - g.reference_los_error_m(k));
+            let got = (s.im as f64).atan2(s.re as f64);
+            let diff = (got - want).rem_euclid(2.0 * PI);
+            let diff = diff.min(2.0 * PI - diff);
+            assert!(
+                diff < 1e-5,
+                "pulse {k}: phase {got:.6} rad, exact {want:.6} rad"
+            );
         }
     }
 }

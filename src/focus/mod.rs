@@ -12,6 +12,7 @@
 
 pub mod backprojection;
 pub mod fft;
+pub mod phasor;
 pub mod range_compression;
 pub mod range_doppler;
 pub mod rcmc;

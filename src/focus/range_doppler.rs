@@ -28,12 +28,13 @@
 //! stop-and-go model, SRC range-invariant (its QPE is about 0.02 rad at 150 MHz broadside).
 
 use super::fft::{FftPair, bin_frequency_hz, fft_rows, transpose};
+use super::phasor::cis;
 use super::range_compression::RangeSpectrum;
 use super::rcmc::SincInterpolator;
 use super::{ImageGrid, Slc};
 use crate::moco::{MocoGeometry, SecondOrder};
 use crate::scene::{C_MPS, Scene};
-use num_complex::{Complex, Complex32};
+use num_complex::Complex32;
 use rayon::prelude::*;
 use rustfft::FftPlanner;
 use std::f64::consts::PI;
@@ -85,21 +86,28 @@ pub fn focus(
     transpose(&data, &mut buf, n_az, n_rg);
     fft_rows(&mut buf, &az.forward);
 
-    // 2. SRC, 1/K_src = c R_ref f_η² / (2 v² f0³ D³), and the bulk RCMC at R_ref, together.
+    // 2. SRC, 1/K_src = c R_ref f_η² / (2 v² f0³ D³), and the bulk RCMC at R_ref, together:
+    //    phase(f_τ, f_η) = 2π f_τ τ_bulk(f_η) − π f_τ² / K_src(f_η), coefficients per column.
     let src = scene.processing.src;
+    let coefficients: Vec<(f64, f64)> = (0..n_az)
+        .map(|b| match d_of[b] {
+            Some(d) => {
+                let bulk_delay_s = 2.0 * r_ref * (1.0 / d - 1.0) / C_MPS;
+                let inv_ksrc = if src {
+                    C_MPS * r_ref * dopplers[b].powi(2) / (2.0 * v * v * f0.powi(3) * d.powi(3))
+                } else {
+                    0.0
+                };
+                (2.0 * PI * bulk_delay_s, PI * inv_ksrc)
+            }
+            None => (0.0, 0.0),
+        })
+        .collect();
     buf.par_chunks_mut(n_az).enumerate().for_each(|(j, row)| {
         let f_tau = bin_frequency_hz(j, n_rg, fs);
-        for (b, s) in row.iter_mut().enumerate() {
-            let Some(d) = d_of[b] else { continue };
-            let bulk_delay_s = 2.0 * r_ref * (1.0 / d - 1.0) / C_MPS;
-            let mut phase = 2.0 * PI * f_tau * bulk_delay_s;
-            if src {
-                let inv_ksrc =
-                    C_MPS * r_ref * dopplers[b].powi(2) / (2.0 * v * v * f0.powi(3) * d.powi(3));
-                phase -= PI * f_tau * f_tau * inv_ksrc;
-            }
-            let z = Complex::<f64>::from_polar(1.0, phase);
-            *s *= Complex32::new(z.re as f32, z.im as f32);
+        let f_tau2 = f_tau * f_tau;
+        for (s, &(linear, quadratic)) in row.iter_mut().zip(&coefficients) {
+            *s *= cis(linear * f_tau - quadratic * f_tau2);
         }
     });
 
@@ -120,9 +128,12 @@ pub fn focus(
                 out.iter_mut().for_each(|s| *s = Complex32::new(0.0, 0.0));
                 return;
             };
+            // pos(j) = j + (r_j − R_ref)(1/D − 1)/Δr is affine in j.
             let stretch = 1.0 / d - 1.0;
+            let slope = 1.0 + stretch;
+            let offset = (r_of(0) - r_ref) * stretch / dr;
             for (j, o) in out.iter_mut().enumerate() {
-                let pos = j as f64 + (r_of(j) - r_ref) * stretch / dr;
+                let pos = j as f64 * slope + offset;
                 *o = interp.interpolate(row, pos) * rg_scale;
             }
         });
@@ -172,8 +183,7 @@ pub fn focus(
                     continue;
                 }
                 let d = d_of[b].expect("inside the processed band D exists");
-                let z = Complex::<f64>::from_polar(1.0, k * d);
-                *s *= Complex32::new(z.re as f32, z.im as f32) * (w * az_scale);
+                *s *= cis(k * d) * (w * az_scale);
             }
             az.inverse.process_with_scratch(row, scratch);
         },

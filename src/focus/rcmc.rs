@@ -69,7 +69,8 @@ impl SincInterpolator {
     pub fn interpolate(&self, row: &[Complex32], pos: f64) -> Complex32 {
         let base = pos.floor();
         let frac = pos - base;
-        let f = (frac * FRACTIONS as f64).round() as usize;
+        // frac ∈ [0, 1): adding ½ and truncating rounds to the nearest tabulated offset.
+        let f = (frac * FRACTIONS as f64 + 0.5) as usize;
         let weights = &self.table[f * self.taps..(f + 1) * self.taps];
         let first = base as isize - (self.taps as isize / 2 - 1);
         let mut acc = Complex32::new(0.0, 0.0);

@@ -1,0 +1,170 @@
+//! Benchmarks: each fast path beside its baseline, measured in the same run (issue 5).
+//!
+//! - `echo`: the fast echo against `echo::direct`, as target·pulse·samples per second;
+//! - `range_doppler_4096`: range compression, two-step MoCo, RCMC (16 taps) and azimuth
+//!   compression of the 4096 × 4096 `bench` strip, beside `fft_floor`: the same number and
+//!   sizes of rustfft passes on the same array, which nothing can beat;
+//! - `quality`: scoring one target (64² chip upsampled 16×).
+//!
+//! Run: `cargo bench --bench focus` (about 3 minutes); compare the medians within one run.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use num_complex::Complex32;
+use rustfft::FftPlanner;
+use sarmoco::echo;
+use sarmoco::focus::fft::fft_rows;
+use sarmoco::focus::{range_compression, range_doppler};
+use sarmoco::moco::{self, MocoGeometry};
+use sarmoco::pipeline;
+use sarmoco::scene::{self, Scene};
+use sarmoco::trajectory::{self, TrueTrajectory};
+use std::hint::black_box;
+
+fn true_track(scene: &Scene) -> Vec<[f64; 3]> {
+    let grid = scene.data_grid();
+    let t = trajectory::pulse_times_s(grid.n_az, grid.prf_hz);
+    TrueTrajectory::new(
+        &scene.motion,
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+        scene.platform.duration_s,
+        scene.seed,
+    )
+    .unwrap()
+    .sample(&t)
+    .position_m
+}
+
+/// Target·pulse·samples that the echo synthesis visits: every target in its main lobe, over
+/// the pulse's samples.
+fn echo_work(scene: &Scene) -> u64 {
+    let grid = scene.data_grid();
+    let samples = (scene.radar.pulse_len_s * grid.sample_rate_hz) as u64;
+    let mut n = 0u64;
+    for t in &scene.targets {
+        let half = scene.half_aperture_m(scene.closest_range_m(t));
+        let pulses = (2.0 * half / scene.platform.speed_mps * grid.prf_hz) as u64;
+        n += pulses * samples;
+    }
+    n
+}
+
+fn bench_echo(c: &mut Criterion) {
+    let scene = scene::load("ideal", &[]).unwrap();
+    let track = true_track(&scene);
+    let mut g = c.benchmark_group("echo");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(echo_work(&scene)));
+    g.bench_function("fast", |b| {
+        b.iter(|| black_box(echo::synthesize(&scene, &track)))
+    });
+    g.bench_function("direct", |b| {
+        b.iter(|| black_box(echo::direct(&scene, &track)))
+    });
+    g.finish();
+}
+
+fn bench_scene() -> Scene {
+    // Metre-scale motion so that both MoCo steps do real work.
+    scene::load(
+        "bench",
+        &["motion.cross_track=[{amplitude_m = 3.0, frequency_hz = 0.1}, {amplitude_m = 2.0, frequency_hz = 0.4}]".into()],
+    )
+    .unwrap()
+}
+
+fn bench_range_doppler(c: &mut Criterion) {
+    let scene = bench_scene();
+    let track = true_track(&scene);
+    let raw = echo::synthesize(&scene, &track);
+    let grid = raw.grid;
+    let geometry = MocoGeometry::new(&scene, track.clone());
+    let (first, last) = range_doppler::swath_columns(
+        &scene,
+        grid.n_rg,
+        grid.fast_time_start_s,
+        grid.sample_rate_hz,
+    );
+    let n_keep = last - first + 1;
+    let mut g = c.benchmark_group("range_doppler_4096");
+    g.sample_size(10);
+    g.measurement_time(std::time::Duration::from_secs(40));
+    g.bench_function("range_compression", |b| {
+        let mut planner = FftPlanner::new();
+        b.iter(|| {
+            black_box(range_compression::compress(
+                &raw,
+                &scene.radar,
+                &scene.processing.range_window,
+                scene.processing.range_filter,
+                &mut planner,
+            ))
+        })
+    });
+    g.bench_function("focus", |b| {
+        let mut planner = FftPlanner::new();
+        b.iter(|| {
+            let mut spectrum = range_compression::compress(
+                &raw,
+                &scene.radar,
+                &scene.processing.range_window,
+                scene.processing.range_filter,
+                &mut planner,
+            );
+            moco::first_order(&mut spectrum, &geometry);
+            black_box(range_doppler::focus(
+                spectrum,
+                &scene,
+                Some(&geometry),
+                &mut planner,
+            ))
+        })
+    });
+    // The FFT passes the focus makes: range forward (compression), azimuth forward over every
+    // range-frequency row, range inverse, then on the kept swath rows the second-order pair
+    // (azimuth inverse + forward) and the final azimuth inverse.
+    g.bench_function("fft_floor", |b| {
+        let mut planner = FftPlanner::<f32>::new();
+        let rg_f = planner.plan_fft_forward(grid.n_rg);
+        let rg_i = planner.plan_fft_inverse(grid.n_rg);
+        let az_f = planner.plan_fft_forward(grid.n_az);
+        let az_i = planner.plan_fft_inverse(grid.n_az);
+        let mut data: Vec<Complex32> = raw.data.clone();
+        b.iter(|| {
+            fft_rows(&mut data, &rg_f);
+            fft_rows(&mut data, &az_f);
+            fft_rows(&mut data, &rg_i);
+            let kept = &mut data[..n_keep * grid.n_az];
+            fft_rows(kept, &az_i);
+            fft_rows(kept, &az_f);
+            fft_rows(kept, &az_i);
+            black_box(&data);
+        })
+    });
+    g.finish();
+}
+
+fn bench_quality(c: &mut Criterion) {
+    let scene = scene::load("ideal", &[]).unwrap();
+    let result = pipeline::run(&scene, &["truth".into()], &pipeline::Silent).unwrap();
+    let slc = &result.strategies[0].slc;
+    let config = pipeline::quality_config(&scene);
+    let mut g = c.benchmark_group("quality");
+    g.sample_size(20);
+    g.bench_function("measure_target", |b| {
+        b.iter(|| {
+            black_box(sarmoco::quality::measure_target(
+                &slc.data,
+                &slc.grid,
+                &result.expected,
+                1,
+                &result.theory,
+                &config,
+            ))
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_echo, bench_range_doppler, bench_quality);
+criterion_main!(benches);
