@@ -16,7 +16,7 @@ use std::f64::consts::FRAC_PI_2;
 pub fn cis(phase_rad: f64) -> Complex32 {
     let q = (phase_rad * (1.0 / FRAC_PI_2)).round();
     // Two-part π/2 (Cody–Waite) so that the reduction stays exact for large phases.
-    const PI_2_HI: f64 = 1.570_796_326_794_896_6;
+    const PI_2_HI: f64 = FRAC_PI_2;
     const PI_2_LO: f64 = 6.123_233_995_736_766e-17;
     let y = (phase_rad - q * PI_2_HI) - q * PI_2_LO;
     let y2 = y * y;
