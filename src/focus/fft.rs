@@ -43,22 +43,38 @@ pub fn fft_rows(data: &mut [Complex32], fft: &Arc<dyn Fft<f32>>) {
 /// Out-of-place transpose of a row-major `[rows][cols]` array into `[cols][rows]`,
 /// cache-blocked and parallel over blocks of output rows.
 pub fn transpose(src: &[Complex32], dst: &mut [Complex32], rows: usize, cols: usize) {
+    transpose_columns(src, dst, rows, cols, 0..cols);
+}
+
+/// Transposes only the source columns `keep` of a `[rows][cols]` array into
+/// `[keep.len()][rows]`: the range-Doppler focuser needs only the swath's range bins.
+pub fn transpose_columns(
+    src: &[Complex32],
+    dst: &mut [Complex32],
+    rows: usize,
+    cols: usize,
+    keep: std::ops::Range<usize>,
+) {
     assert_eq!(
         src.len(),
         rows * cols,
         "transpose: source is not rows × cols"
     );
+    assert!(
+        keep.end <= cols,
+        "transpose: columns {keep:?} beyond {cols}"
+    );
     assert_eq!(
         dst.len(),
-        rows * cols,
-        "transpose: destination is not rows × cols"
+        rows * keep.len(),
+        "transpose: destination is not kept columns × rows"
     );
     const BLOCK: usize = 32;
     dst.par_chunks_mut(rows * BLOCK)
         .enumerate()
         .for_each(|(bc, out)| {
-            let c0 = bc * BLOCK;
-            let c1 = (c0 + BLOCK).min(cols);
+            let c0 = keep.start + bc * BLOCK;
+            let c1 = (c0 + BLOCK).min(keep.end);
             for r0 in (0..rows).step_by(BLOCK) {
                 let r1 = (r0 + BLOCK).min(rows);
                 for c in c0..c1 {

@@ -27,7 +27,7 @@
 //! Assumptions: broadside geometry (zero Doppler centroid), Doppler band within the PRF, the
 //! stop-and-go model, SRC range-invariant (its QPE is about 0.02 rad at 150 MHz broadside).
 
-use super::fft::{FftPair, bin_frequency_hz, fft_rows, transpose};
+use super::fft::{FftPair, bin_frequency_hz, fft_rows, transpose, transpose_columns};
 use super::phasor::cis;
 use super::range_compression::RangeSpectrum;
 use super::rcmc::SincInterpolator;
@@ -141,11 +141,10 @@ pub fn focus(
     // 5–7 on the swath's range bins only, as [r][f_η] rows.
     let (first, last) = swath_columns(scene, n_rg, grid.fast_time_start_s, fs);
     let n_keep = last - first + 1;
-    transpose(&buf, &mut data, n_az, n_rg);
-    drop(buf);
-    let mut kept = data.split_off(first * n_az);
-    kept.truncate(n_keep * n_az);
     drop(data);
+    let mut kept = vec![Complex32::new(0.0, 0.0); n_keep * n_az];
+    transpose_columns(&buf, &mut kept, n_az, n_rg, first..last + 1);
+    drop(buf);
 
     let band_half_hz = 0.5 * scene.azimuth_band_hz();
     let az_scale = 1.0 / n_az as f32;
