@@ -9,6 +9,7 @@
 //! | `imu` | the IMU positions, cubic-interpolated to the pulse times |
 //! | `geostar` | GEOSTAR x and y and the altimeter z, each cubic-interpolated |
 //! | `imu+geostar` | the seed paper's eqs. 9–10: IMU plus a least-squares polynomial fit of the aid − IMU differences |
+//! | `imu+geostar-rts` | IMU minus the IMU error a Kalman filter and RTS smoother estimate from the same differences, with the scene's sensor error models ([`rts`]); reports its 1σ |
 //! | `truth` | the true track |
 //!
 //! ## The least-squares fusion (seed paper eqs. 9–10, MODEL.md §1)
@@ -22,9 +23,16 @@
 //! polynomials in `u`, solved by Householder QR (nalgebra). Raw monomials in `t` up to 30 s would
 //! make `XᵀX` span ~10⁶ per degree and square the condition number.
 //!
+//! ## Kalman/RTS fusion
+//! `imu+geostar-rts` replaces the polynomial fit by the minimum-variance linear estimate of the
+//! IMU error given every aid epoch: a Kalman filter over the epochs, an RTS smoother back, the
+//! smoothed error at the pulse times. Its state model, numerics and references are in [`rts`].
+//!
 //! ## References
 //! - Seed paper (MODEL.md §1), eqs. 7–10.
 //! - Golub & Van Loan, *Matrix Computations*, §5.3 (least squares by QR).
+
+pub mod rts;
 
 use crate::sensors::NavLog;
 use crate::trajectory::{
@@ -32,6 +40,7 @@ use crate::trajectory::{
     nominal_position_m,
 };
 use nalgebra::{DMatrix, DVector};
+pub use rts::{RtsError, SensorModel};
 use std::fmt;
 use std::str::FromStr;
 
@@ -42,15 +51,18 @@ pub enum Strategy {
     Imu,
     Geostar,
     ImuGeostar,
+    /// Kalman filter + RTS smoother of the IMU error (`"imu+geostar-rts"`).
+    ImuGeostarRts,
     Truth,
 }
 
 impl Strategy {
-    pub const ALL: [Strategy; 5] = [
+    pub const ALL: [Strategy; 6] = [
         Strategy::None,
         Strategy::Imu,
         Strategy::Geostar,
         Strategy::ImuGeostar,
+        Strategy::ImuGeostarRts,
         Strategy::Truth,
     ];
 
@@ -61,6 +73,7 @@ impl Strategy {
             Strategy::Imu => "imu",
             Strategy::Geostar => "geostar",
             Strategy::ImuGeostar => "imu+geostar",
+            Strategy::ImuGeostarRts => "imu+geostar-rts",
             Strategy::Truth => "truth",
         }
     }
@@ -74,7 +87,10 @@ impl fmt::Display for Strategy {
 
 /// An unknown strategy name.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("unknown navigation strategy {0:?}: use one of none, imu, geostar, imu+geostar, truth")]
+#[error(
+    "unknown navigation strategy {0:?}: use one of none, imu, geostar, imu+geostar, \
+     imu+geostar-rts, truth"
+)]
 pub struct StrategyParseError(pub String);
 
 impl FromStr for Strategy {
@@ -113,6 +129,17 @@ pub struct EstimatedTrack {
     pub strategy: String,
     pub track: Track,
     pub fit: Option<FitReport>,
+    /// The estimator's own 1σ of the track error per axis x, y, z at the track's times, m
+    /// (`imu+geostar-rts`: the smoother's posterior std; `None` where a strategy has none).
+    pub sigma_m: Option<Vec<[f64; 3]>>,
+}
+
+/// What the fusion strategies need beyond the log: the polynomial degree of `imu+geostar` and
+/// the sensor error models `imu+geostar-rts` filters with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FusionConfig {
+    pub degree: usize,
+    pub sensors: SensorModel,
 }
 
 /// Why an estimate could not be formed.
@@ -136,6 +163,11 @@ pub enum FusionError {
     MissingTruth,
     #[error("the {what} has no samples: check its rate and the flight duration")]
     NoSamples { what: &'static str },
+    #[error("Kalman/RTS fusion on the {axis} axis: {source}")]
+    Smoother {
+        axis: &'static str,
+        source: RtsError,
+    },
     #[error("interpolating the {what}: {source}")]
     Interpolation {
         what: &'static str,
@@ -167,7 +199,8 @@ fn interp(
 
 /// Estimates the track a strategy believes, at `pulse_t_s` (MODEL.md §5).
 ///
-/// `truth` is read only by [`Strategy::Truth`]; `degree` only by [`Strategy::ImuGeostar`].
+/// `truth` is read only by [`Strategy::Truth`]; `config.degree` only by
+/// [`Strategy::ImuGeostar`], `config.sensors` only by [`Strategy::ImuGeostarRts`].
 pub fn estimate(
     strategy: Strategy,
     nav: &NavLog,
@@ -175,9 +208,10 @@ pub fn estimate(
     pulse_t_s: &[f64],
     speed_mps: f64,
     altitude_m: f64,
-    degree: usize,
+    config: &FusionConfig,
 ) -> Result<EstimatedTrack, FusionError> {
     let mut fit = None;
+    let mut sigma_m = None;
     let track = match strategy {
         Strategy::None => Track {
             t_s: pulse_t_s.to_vec(),
@@ -205,8 +239,13 @@ pub fn estimate(
             }
         }
         Strategy::ImuGeostar => {
-            let (corrected, report) = imu_geostar(nav, pulse_t_s, degree)?;
+            let (corrected, report) = imu_geostar(nav, pulse_t_s, config.degree)?;
             fit = Some(report);
+            corrected
+        }
+        Strategy::ImuGeostarRts => {
+            let (corrected, sigma) = imu_geostar_rts(nav, pulse_t_s, &config.sensors)?;
+            sigma_m = Some(sigma);
             corrected
         }
     };
@@ -214,6 +253,7 @@ pub fn estimate(
         strategy: strategy.name().to_string(),
         track,
         fit,
+        sigma_m,
     })
 }
 
@@ -227,12 +267,7 @@ fn imu_at(nav: &NavLog, t_s: &[f64]) -> Result<Track, FusionError> {
     })
 }
 
-/// The seed paper's fusion (eqs. 9–10): IMU + LS polynomial of (aid − IMU), axis by axis.
-fn imu_geostar(
-    nav: &NavLog,
-    pulse_t_s: &[f64],
-    degree: usize,
-) -> Result<(Track, FitReport), FusionError> {
+fn check_log(nav: &NavLog) -> Result<(), FusionError> {
     if nav.geostar_xy_m.len() != nav.geostar_t_s.len()
         || nav.altimeter_z_m.len() != nav.altimeter_t_s.len()
     {
@@ -244,6 +279,81 @@ fn imu_geostar(
             nav.altimeter_z_m.len()
         )));
     }
+    Ok(())
+}
+
+/// The aid − IMU differences at the aid epochs per axis: GEOSTAR x and y, altimeter z.
+fn aid_differences(nav: &NavLog) -> Result<[(Vec<f64>, &[f64]); 3], FusionError> {
+    let imu_g = imu_at(nav, &nav.geostar_t_s)?;
+    let imu_a = imu_at(nav, &nav.altimeter_t_s)?;
+    Ok([
+        (
+            (0..nav.geostar_t_s.len())
+                .map(|i| nav.geostar_xy_m[i][0] - imu_g.position_m[i][0])
+                .collect(),
+            &nav.geostar_t_s,
+        ),
+        (
+            (0..nav.geostar_t_s.len())
+                .map(|i| nav.geostar_xy_m[i][1] - imu_g.position_m[i][1])
+                .collect(),
+            &nav.geostar_t_s,
+        ),
+        (
+            (0..nav.altimeter_t_s.len())
+                .map(|i| nav.altimeter_z_m[i] - imu_a.position_m[i][2])
+                .collect(),
+            &nav.altimeter_t_s,
+        ),
+    ])
+}
+
+/// Kalman filter + RTS smoother of the IMU error, axis by axis ([`rts`]): the corrected track
+/// `IMU(t) − ê(t)` at the pulse times and its 1σ per axis.
+fn imu_geostar_rts(
+    nav: &NavLog,
+    pulse_t_s: &[f64],
+    sensors: &SensorModel,
+) -> Result<(Track, Vec<[f64; 3]>), FusionError> {
+    check_log(nav)?;
+    for (what, n) in [
+        ("GEOSTAR log", nav.geostar_t_s.len()),
+        ("altimeter log", nav.altimeter_t_s.len()),
+    ] {
+        if n == 0 {
+            return Err(FusionError::NoSamples { what });
+        }
+    }
+    let diffs = aid_differences(nav)?;
+    let mut corrected = imu_at(nav, pulse_t_s)?;
+    let mut sigma = vec![[0.0; 3]; pulse_t_s.len()];
+    let variances = [
+        sensors.geostar_variance_m2,
+        sensors.geostar_variance_m2,
+        sensors.altimeter_std_m.powi(2),
+    ];
+    for (axis, (diff, t_epochs)) in diffs.iter().enumerate() {
+        let s = rts::smooth_axis(sensors, t_epochs, diff, variances[axis], pulse_t_s).map_err(
+            |source| FusionError::Smoother {
+                axis: ["x", "y", "z"][axis],
+                source,
+            },
+        )?;
+        for (i, p) in corrected.position_m.iter_mut().enumerate() {
+            p[axis] -= s.error_m[i];
+            sigma[i][axis] = s.sigma_m[i];
+        }
+    }
+    Ok((corrected, sigma))
+}
+
+/// The seed paper's fusion (eqs. 9–10): IMU + LS polynomial of (aid − IMU), axis by axis.
+fn imu_geostar(
+    nav: &NavLog,
+    pulse_t_s: &[f64],
+    degree: usize,
+) -> Result<(Track, FitReport), FusionError> {
+    check_log(nav)?;
     let needed = degree + 1;
     for (axis, sensor, rate_key, epochs) in [
         ("x/y", "GEOSTAR", "geostar.rate_hz", nav.geostar_t_s.len()),
@@ -265,28 +375,7 @@ fn imu_geostar(
             });
         }
     }
-    let imu_g = imu_at(nav, &nav.geostar_t_s)?;
-    let imu_a = imu_at(nav, &nav.altimeter_t_s)?;
-    let diffs: [(Vec<f64>, &[f64]); 3] = [
-        (
-            (0..nav.geostar_t_s.len())
-                .map(|i| nav.geostar_xy_m[i][0] - imu_g.position_m[i][0])
-                .collect(),
-            &nav.geostar_t_s,
-        ),
-        (
-            (0..nav.geostar_t_s.len())
-                .map(|i| nav.geostar_xy_m[i][1] - imu_g.position_m[i][1])
-                .collect(),
-            &nav.geostar_t_s,
-        ),
-        (
-            (0..nav.altimeter_t_s.len())
-                .map(|i| nav.altimeter_z_m[i] - imu_a.position_m[i][2])
-                .collect(),
-            &nav.altimeter_t_s,
-        ),
-    ];
+    let diffs = aid_differences(nav)?;
     let mut corrected = imu_at(nav, pulse_t_s)?;
     let mut report = FitReport {
         degree,
@@ -610,8 +699,29 @@ mod tests {
         crate::sensors::sample_times_s(DURATION_S, 5.0)
     }
 
+    /// The fusion settings of sensors `(imu, g, a)` at polynomial degree `degree`.
+    fn config_of(
+        degree: usize,
+        (imu, g, a): &(ImuConfig, GeostarConfig, AltimeterConfig),
+    ) -> FusionConfig {
+        FusionConfig {
+            degree,
+            sensors: SensorModel::new(imu, g, a),
+        }
+    }
+
     fn run(strategy: Strategy, nav: &NavLog, truth: &TrueTrajectory, t: &[f64]) -> EstimatedTrack {
-        estimate(strategy, nav, Some(truth), t, SPEED_MPS, ALTITUDE_M, DEGREE).unwrap()
+        let config = config_of(DEGREE, &seed_configs());
+        estimate(
+            strategy,
+            nav,
+            Some(truth),
+            t,
+            SPEED_MPS,
+            ALTITUDE_M,
+            &config,
+        )
+        .unwrap()
     }
 
     /// Per seed: (imu y MS, fused y MS, fused y error at t = 0, 15, 30 s).
@@ -856,7 +966,7 @@ mod tests {
             &t,
             SPEED_MPS,
             ALTITUDE_M,
-            2,
+            &config_of(2, &(imu.clone(), g.clone(), a.clone())),
         )
         .unwrap_err();
         let msg = err.to_string();
@@ -881,13 +991,234 @@ mod tests {
                 &t,
                 SPEED_MPS,
                 ALTITUDE_M,
-                1
+                &config_of(1, &(imu.clone(), g.clone(), a.clone()))
             )
             .is_ok()
         );
         assert_eq!(ls_theory_rms_m(&[0.0, 20.0], 2, 10.0, &t), f64::INFINITY);
-        let no_truth = estimate(Strategy::Truth, &nav, None, &t, SPEED_MPS, ALTITUDE_M, 2);
+        let no_truth = estimate(
+            Strategy::Truth,
+            &nav,
+            None,
+            &t,
+            SPEED_MPS,
+            ALTITUDE_M,
+            &config_of(2, &(imu, g, a)),
+        );
         assert_eq!(no_truth.unwrap_err(), FusionError::MissingTruth);
+    }
+
+    /// Per seed of a Kalman/RTS Monte Carlo: cross-track mean squares of LS and RTS, the
+    /// largest |RTS − LS| over pulses and axes, and the mean of (err/σ)² per axis.
+    struct RtsRow {
+        ls_ms: f64,
+        rts_ms: f64,
+        max_diff_m: f64,
+        z2: [f64; 3],
+        /// Mean over pulses of the reported cross-track variance σ_y², m².
+        sigma_ms: f64,
+    }
+
+    fn rts_monte_carlo(
+        sensors: &(ImuConfig, GeostarConfig, AltimeterConfig),
+        n_seeds: u64,
+        first_seed: u64,
+    ) -> Vec<RtsRow> {
+        let truth = seed_truth();
+        let (imu, g, a) = sensors;
+        let config = config_of(DEGREE, sensors);
+        let t = pulses();
+        let true_track = truth.sample(&t);
+        (first_seed..first_seed + n_seeds)
+            .into_par_iter()
+            .map(|seed| {
+                let nav = simulate(&truth, DURATION_S, imu, g, a, seed).unwrap();
+                let est = |s| estimate(s, &nav, None, &t, SPEED_MPS, ALTITUDE_M, &config).unwrap();
+                let (ls, rts) = (est(Strategy::ImuGeostar), est(Strategy::ImuGeostarRts));
+                let sigma = rts.sigma_m.as_ref().expect("RTS reports its 1σ");
+                let (mut ls_ss, mut rts_ss, mut max_diff, mut z2, mut s2) =
+                    (0.0, 0.0, 0.0f64, [0.0; 3], 0.0);
+                for i in 0..t.len() {
+                    let p = true_track.position_m[i];
+                    let (l, r) = (ls.track.position_m[i], rts.track.position_m[i]);
+                    ls_ss += (l[1] - p[1]).powi(2);
+                    rts_ss += (r[1] - p[1]).powi(2);
+                    s2 += sigma[i][1].powi(2);
+                    for k in 0..3 {
+                        max_diff = max_diff.max((r[k] - l[k]).abs());
+                        z2[k] += ((r[k] - p[k]) / sigma[i][k]).powi(2);
+                    }
+                }
+                let n = t.len() as f64;
+                RtsRow {
+                    ls_ms: ls_ss / n,
+                    rts_ms: rts_ss / n,
+                    max_diff_m: max_diff,
+                    z2: z2.map(|v| v / n),
+                    sigma_ms: s2 / n,
+                }
+            })
+            .collect()
+    }
+
+    /// Mean and its Monte Carlo standard error (sample std / √N; seeds are independent).
+    fn mean_se(v: &[f64]) -> (f64, f64) {
+        let m = mean(v);
+        let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64;
+        (m, (var / v.len() as f64).sqrt())
+    }
+
+    /// Kalman/RTS test 1: with a purely polynomial IMU error (random part off) and white aid
+    /// noise, the RTS smoother is the least-squares quadratic fit.
+    ///
+    /// Theory: zero process noise on a constant-acceleration state plus a diffuse prior makes
+    /// the smoother the weighted LS fit (Gelb §4.2), so the two tracks agree seed by seed up to
+    /// the prior's weight, relative ~σ_LS²/σ_prior² ≲ 10⁻⁶; the 1e-3 × σ bound is loose on
+    /// purpose. Both cross-track RMS agree with the LS theory `σ² mean x(t)ᵀ(XᵀX)⁻¹x(t)` within
+    /// 4 Monte Carlo standard errors of the pooled mean square (SE = std(MS per seed)/√N,
+    /// mapped to RMS by `SE/(2 RMS)`), and the smoother's reported σ is the leverage σ.
+    #[test]
+    fn rts_equals_the_ls_fit_for_a_polynomial_imu_error() {
+        const N: u64 = 200;
+        let (mut imu, g, a) = seed_configs();
+        imu.random_std_m = 0.0;
+        let rows = rts_monte_carlo(&(imu, g, a), N, 0);
+        let t = pulses();
+        let ls_theory = ls_theory_rms_m(&geostar_epochs(), DEGREE, GEOSTAR_VAR_M2, &t);
+        let (ls_ms, ls_se) = mean_se(&rows.iter().map(|r| r.ls_ms).collect::<Vec<_>>());
+        let (rts_ms, rts_se) = mean_se(&rows.iter().map(|r| r.rts_ms).collect::<Vec<_>>());
+        let (ls_rms, rts_rms) = (ls_ms.sqrt(), rts_ms.sqrt());
+        let rms_se = rts_se / (2.0 * rts_rms);
+        let max_diff = rows.iter().map(|r| r.max_diff_m).fold(0.0, f64::max);
+        let sigma_rms = mean(&rows.iter().map(|r| r.sigma_ms).collect::<Vec<_>>()).sqrt();
+        println!(
+            "polynomial IMU error, {N} seeds: cross-track RMS LS {ls_rms:.4} m, RTS \
+             {rts_rms:.4} m (± {rms_se:.4} MC), LS theory {ls_theory:.4} m; RTS reported σ RMS \
+             {sigma_rms:.4} m; max |RTS − LS| over seeds, pulses, axes {max_diff:.2e} m"
+        );
+        assert!(
+            (rts_rms - ls_rms).abs() < 4.0 * rms_se,
+            "RTS RMS {rts_rms:.4} m, LS {ls_rms:.4} m: differ by more than 4 MC errors \
+             ({:.4} m)",
+            4.0 * rms_se
+        );
+        for (name, ms, se) in [("LS", ls_ms, ls_se), ("RTS", rts_ms, rts_se)] {
+            assert!(
+                (ms - ls_theory.powi(2)).abs() < 4.0 * se,
+                "{name} cross-track MS {ms:.5} m², expected LS theory {:.5} m² ± {:.5} (4 MC \
+                 errors)",
+                ls_theory.powi(2),
+                4.0 * se
+            );
+        }
+        assert!(
+            max_diff < 1e-3 * ls_theory,
+            "RTS and LS tracks differ by up to {max_diff:.2e} m, expected < 1e-3 × σ = {:.2e} m",
+            1e-3 * ls_theory
+        );
+        assert!(
+            (sigma_rms / ls_theory - 1.0).abs() < 1e-4,
+            "RTS reported σ RMS {sigma_rms:.6} m, expected the LS leverage σ {ls_theory:.6} m"
+        );
+    }
+
+    /// One Gauss-Markov Kalman/RTS Monte Carlo against theory; returns (LS MS, RTS MS, paired
+    /// gain LS − RTS and its SE, theory gain), all cross-track, m².
+    ///
+    /// Theory: the smoother's MS is the mean of its own posterior variance `σ_y(t)²` (the same
+    /// every seed); the LS fit's is `σ_g² mean h(t)` plus the GM part the quadratic does not
+    /// absorb ([`gm_residual_variance`]). Monte Carlo errors: seeds are independent, so
+    /// SE = std/√N; the gain LS − RTS is tested paired (same data), which cancels the GEOSTAR
+    /// noise both share. The normalised error `err/σ` has E[(err/σ)²] = 1 at every pulse when
+    /// the model is right, and its per-seed pulse mean is tested against 1 within 4 SE.
+    fn gauss_markov_rts_against_theory(label: &str, gm_std_m: f64, n: u64) -> [f64; 5] {
+        let (mut imu, g, a) = seed_configs();
+        imu.random_std_m = gm_std_m;
+        let rows = rts_monte_carlo(&(imu, g, a), n, 0);
+        let t = pulses();
+        let epochs = geostar_epochs();
+        let ls_theory_ms = ls_theory_rms_m(&epochs, DEGREE, GEOSTAR_VAR_M2, &t).powi(2)
+            + mean(&gm_residual_variance(
+                IMU_KIND,
+                &epochs,
+                &t,
+                gm_std_m,
+                IMU_CORRELATION_S,
+            ));
+        let rts_theory_ms = rows[0].sigma_ms;
+        let theory_gain = ls_theory_ms - rts_theory_ms;
+        let (ls_ms, ls_se) = mean_se(&rows.iter().map(|r| r.ls_ms).collect::<Vec<_>>());
+        let (rts_ms, rts_se) = mean_se(&rows.iter().map(|r| r.rts_ms).collect::<Vec<_>>());
+        let (gain, gain_se) = mean_se(&rows.iter().map(|r| r.ls_ms - r.rts_ms).collect::<Vec<_>>());
+        println!(
+            "{label} (GM σ = {gm_std_m} m, τ = {IMU_CORRELATION_S} s), {n} seeds: cross-track \
+             RMS LS {:.4} m (theory {:.4}), RTS {:.4} m (theory {:.4}); MS gain LS − RTS \
+             {gain:.5} ± {gain_se:.5} m² (theory {theory_gain:.5})",
+            ls_ms.sqrt(),
+            ls_theory_ms.sqrt(),
+            rts_ms.sqrt(),
+            rts_theory_ms.sqrt(),
+        );
+        for (name, ms, se, theory) in [
+            ("LS", ls_ms, ls_se, ls_theory_ms),
+            ("RTS", rts_ms, rts_se, rts_theory_ms),
+        ] {
+            assert!(
+                (ms - theory).abs() < 4.0 * se,
+                "{label}: {name} cross-track MS {ms:.5} m², expected theory {theory:.5} m² ± \
+                 {:.5} (4 MC errors)",
+                4.0 * se
+            );
+        }
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            let (z2, se) = mean_se(&rows.iter().map(|r| r.z2[k]).collect::<Vec<_>>());
+            println!(
+                "{label}: normalised error {axis}: RMS of err/σ {:.4} (mean square {z2:.4} ± \
+                 {se:.4}, expected 1)",
+                z2.sqrt()
+            );
+            assert!(
+                (z2 - 1.0).abs() < 4.0 * se,
+                "{label}: {axis}: mean (err/σ)² = {z2:.4}, expected 1 ± {:.4} (4 MC errors)",
+                4.0 * se
+            );
+        }
+        assert!(
+            theory_gain >= -1e-9,
+            "{label}: the smoother's theory MS {rts_theory_ms:.6} m² exceeds LS's \
+             {ls_theory_ms:.6} m²: the RTS smoother is the minimum-variance estimate"
+        );
+        assert!(
+            (gain - theory_gain).abs() < 4.0 * gain_se,
+            "{label}: MS gain {gain:.5} m², expected theory {theory_gain:.5} ± {:.5} m² (4 MC \
+             errors)",
+            4.0 * gain_se
+        );
+        [ls_ms, rts_ms, gain, gain_se, theory_gain]
+    }
+
+    /// Kalman/RTS test 2: with a second-order Gauss-Markov IMU error that the filter models,
+    /// the smoother is at least as good as the LS fit, by what theory predicts, and its 1σ is
+    /// honest (normalised error RMS 1), on the paper's numbers and on a 10× stronger error.
+    ///
+    /// On the paper's numbers (σ = 0.1 m against 10 m² GEOSTAR noise at 5 Hz) the GM error is
+    /// nearly unobservable: theory gives the smoother an MS gain of ~10⁻⁵ m², far below the
+    /// Monte Carlo error of 200 seeds, so there the test checks agreement with theory only.
+    /// With σ = 1 m the quadratic cannot follow the GM error and the smoother must win by more
+    /// than 4 paired Monte Carlo errors.
+    #[test]
+    fn rts_beats_ls_on_a_gauss_markov_imu_error_and_its_sigma_is_honest() {
+        const N: u64 = 200;
+        gauss_markov_rts_against_theory("paper numbers", IMU_RANDOM_STD_M, N);
+        let [ls_ms, rts_ms, gain, gain_se, _] =
+            gauss_markov_rts_against_theory("10× GM error", 10.0 * IMU_RANDOM_STD_M, N);
+        assert!(
+            gain > 4.0 * gain_se,
+            "10× GM error: RTS cross-track RMS {:.4} m is not below LS {:.4} m: MS gain \
+             {gain:.5} ± {gain_se:.5} m² (needs > 4 MC errors)",
+            rts_ms.sqrt(),
+            ls_ms.sqrt()
+        );
     }
 
     #[test]
@@ -896,7 +1227,7 @@ mod tests {
             assert_eq!(st.to_string().parse::<Strategy>().unwrap(), st);
         }
         let err = "kalman".parse::<Strategy>().unwrap_err().to_string();
-        for name in ["none", "imu", "geostar", "imu+geostar", "truth"] {
+        for name in Strategy::ALL.map(Strategy::name) {
             assert!(err.contains(name), "error {err:?} does not list {name}");
         }
     }

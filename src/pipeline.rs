@@ -169,6 +169,7 @@ pub fn estimate(
             strategy: "truth".into(),
             track: truth.sample(pulse_t_s),
             fit: None,
+            sigma_m: None,
         }),
         (Strategy::None, _) => Ok(EstimatedTrack {
             strategy: "none".into(),
@@ -180,9 +181,22 @@ pub fn estimate(
                     .collect(),
             },
             fit: None,
+            sigma_m: None,
         }),
-        (s, Some(nav)) => fusion::estimate(s, nav, None, pulse_t_s, v, h, scene.fusion_degree)
-            .map_err(|e| e.to_string()),
+        (s, Some(nav)) => {
+            let sensors = scene.nav.as_ref().ok_or_else(|| {
+                format!("strategy {s} needs the scene's sensor models, but it declares none")
+            })?;
+            let config = fusion::FusionConfig {
+                degree: scene.fusion_degree,
+                sensors: fusion::SensorModel::new(
+                    &sensors.imu,
+                    &sensors.geostar,
+                    &sensors.altimeter,
+                ),
+            };
+            fusion::estimate(s, nav, None, pulse_t_s, v, h, &config).map_err(|e| e.to_string())
+        }
         (s, None) => Err(format!(
             "strategy {s} needs the scene's [imu], [geostar] and [altimeter] sections"
         )),

@@ -454,20 +454,7 @@ struct GaussMarkov2Step {
 impl GaussMarkov2Step {
     fn new(dt_s: f64, std_m: f64, correlation_s: f64) -> Self {
         let a = 1.0 / gauss_markov2_time_constant_s(correlation_s);
-        let h = dt_s;
-        let ah = a * h;
-        let e = (-ah).exp();
-        let phi = [[e * (1.0 + ah), e * h], [-e * a * a * h, e * (1.0 - ah)]];
-        // Q = P∞ − Φ P∞ Φᵀ with P∞ = σ² diag(1, a²), y = 2ah:
-        //   Q11 = σ² [1 − e^{−y}(1 + y + y²/2)]
-        //   Q12 = σ² a e^{−y} y²/2
-        //   Q22 = σ² a² [1 − e^{−y}(1 − y + y²/2)]
-        let y = 2.0 * ah;
-        let ey = (-y).exp();
-        let s2 = std_m * std_m;
-        let q11 = s2 * one_minus_exp_times_quadratic(y);
-        let q12 = s2 * a * ey * 0.5 * y * y;
-        let q22 = s2 * a * a * (-(-y).exp_m1() + ey * y * (1.0 - 0.5 * y));
+        let (phi, [[q11, q12], [_, q22]]) = gauss_markov2_discrete(dt_s, std_m, correlation_s);
         let l11 = q11.max(0.0).sqrt();
         let l21 = if l11 > 0.0 { q12 / l11 } else { 0.0 };
         let l22 = (q22 - l21 * l21).max(0.0).sqrt();
@@ -501,6 +488,45 @@ impl GaussMarkov2Step {
         }
         out
     }
+}
+
+/// The exact discretisation `(Φ, Q)` at step `dt_s` of the critically damped second-order
+/// Gauss-Markov process, state `(position, velocity)` (formulas in the module docs): the
+/// transition and the discrete process noise `Q = P∞ − Φ P∞ Φᵀ`, in m², m²/s, m²/s².
+///
+/// The simulator draws with it, and the Kalman/RTS fusion (`imu+geostar-rts`) propagates its
+/// model with it, so the filter's model and the sensor's are the same formulas.
+pub fn gauss_markov2_discrete(
+    dt_s: f64,
+    std_m: f64,
+    correlation_s: f64,
+) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
+    gauss_markov2_discrete_tc(dt_s, std_m, gauss_markov2_time_constant_s(correlation_s))
+}
+
+/// [`gauss_markov2_discrete`] given the time constant `τc` itself (no root finding), for
+/// callers that step many times.
+pub fn gauss_markov2_discrete_tc(
+    dt_s: f64,
+    std_m: f64,
+    time_constant_s: f64,
+) -> ([[f64; 2]; 2], [[f64; 2]; 2]) {
+    let a = 1.0 / time_constant_s;
+    let h = dt_s;
+    let ah = a * h;
+    let e = (-ah).exp();
+    let phi = [[e * (1.0 + ah), e * h], [-e * a * a * h, e * (1.0 - ah)]];
+    // Q = P∞ − Φ P∞ Φᵀ with P∞ = σ² diag(1, a²), y = 2ah:
+    //   Q11 = σ² [1 − e^{−y}(1 + y + y²/2)]
+    //   Q12 = σ² a e^{−y} y²/2
+    //   Q22 = σ² a² [1 − e^{−y}(1 − y + y²/2)]
+    let y = 2.0 * ah;
+    let ey = (-y).exp();
+    let s2 = std_m * std_m;
+    let q11 = s2 * one_minus_exp_times_quadratic(y);
+    let q12 = s2 * a * ey * 0.5 * y * y;
+    let q22 = s2 * a * a * (-(-y).exp_m1() + ey * y * (1.0 - 0.5 * y));
+    (phi, [[q11, q12], [q12, q22]])
 }
 
 /// Stationary critically damped second-order Gauss-Markov samples at spacing `dt_s`: the

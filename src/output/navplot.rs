@@ -359,7 +359,7 @@ pub fn write_navigation_png(path: &Path, data: &NavigationPlot) -> Result<(), St
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fusion::{Strategy, estimate};
+    use crate::fusion::{FusionConfig, SensorModel, Strategy, estimate};
     use crate::sensors::{AltimeterConfig, GeostarConfig, ImuConfig, RandomKind, simulate};
     use crate::trajectory::{MotionModel, Sinusoid, TrueTrajectory, pulse_times_s};
 
@@ -400,7 +400,11 @@ mod tests {
         let nav = simulate(&truth, 30.0, &imu, &g, &a, 3).unwrap();
         let t = pulse_times_s(18_001, 600.0);
         let est = |s| {
-            estimate(s, &nav, Some(&truth), &t, 150.0, 5000.0, 2)
+            let config = FusionConfig {
+                degree: 2,
+                sensors: SensorModel::new(&imu, &g, &a),
+            };
+            estimate(s, &nav, Some(&truth), &t, 150.0, 5000.0, &config)
                 .unwrap()
                 .track
         };

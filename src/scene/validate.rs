@@ -9,7 +9,14 @@ use crate::trajectory::{MotionModel, Sinusoid, Turbulence};
 use crate::window::Window;
 
 /// Names of the strategies this build knows (MODEL.md §5).
-pub const KNOWN_STRATEGIES: &[&str] = &["none", "imu", "geostar", "imu+geostar", "truth"];
+pub const KNOWN_STRATEGIES: &[&str] = &[
+    "none",
+    "imu",
+    "geostar",
+    "imu+geostar",
+    "imu+geostar-rts",
+    "truth",
+];
 
 fn finite(key: &str, v: f64) -> Result<f64, SceneError> {
     if v.is_finite() {
