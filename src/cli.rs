@@ -365,23 +365,31 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
     let out = &args.common.out;
     let strategies = Strategy::ALL;
     let first = pipeline::navigate(&scene, &strategies).map_err(pipeline_failure)?;
-    let track = |s: Strategy| {
+    let estimate = |s: Strategy| {
         first
             .estimates
             .iter()
             .find(|(k, _, _)| *k == s)
-            .map(|(_, e, _)| &e.track)
+            .map(|(_, e, _)| e)
             .expect("every strategy was estimated")
     };
+    let track = |s: Strategy| &estimate(s).track;
+    let rts = estimate(Strategy::ImuGeostarRts);
+    let rts_sigma_m = rts
+        .sigma_m
+        .as_ref()
+        .ok_or_else(|| Failure::runtime("the Kalman/RTS estimate reported no 1σ"))?;
     let plot = navplot::NavigationPlot::from_tracks(
         &format!(
-            "{}: true cross-track motion against IMU, GEOSTAR and IMU+GEOSTAR (seed {})",
+            "{}: true cross-track motion against IMU, GEOSTAR, IMU+GEOSTAR and Kalman/RTS (seed {})",
             scene.name, scene.seed
         ),
         &first.truth,
         track(Strategy::Imu),
         track(Strategy::Geostar),
         track(Strategy::ImuGeostar),
+        &rts.track,
+        rts_sigma_m,
         scene.platform.speed_mps,
         scene.platform.altitude_m,
     )

@@ -282,8 +282,11 @@ fn check_log(nav: &NavLog) -> Result<(), FusionError> {
     Ok(())
 }
 
+/// Per axis: the aid − IMU differences and their epoch times.
+type AidDifferences<'a> = [(Vec<f64>, &'a [f64]); 3];
+
 /// The aid − IMU differences at the aid epochs per axis: GEOSTAR x and y, altimeter z.
-fn aid_differences(nav: &NavLog) -> Result<[(Vec<f64>, &[f64]); 3], FusionError> {
+fn aid_differences(nav: &NavLog) -> Result<AidDifferences<'_>, FusionError> {
     let imu_g = imu_at(nav, &nav.geostar_t_s)?;
     let imu_a = imu_at(nav, &nav.altimeter_t_s)?;
     Ok([
@@ -1038,15 +1041,15 @@ mod tests {
                 let sigma = rts.sigma_m.as_ref().expect("RTS reports its 1σ");
                 let (mut ls_ss, mut rts_ss, mut max_diff, mut z2, mut s2) =
                     (0.0, 0.0, 0.0f64, [0.0; 3], 0.0);
-                for i in 0..t.len() {
+                for (i, sigma) in sigma.iter().enumerate() {
                     let p = true_track.position_m[i];
                     let (l, r) = (ls.track.position_m[i], rts.track.position_m[i]);
                     ls_ss += (l[1] - p[1]).powi(2);
                     rts_ss += (r[1] - p[1]).powi(2);
-                    s2 += sigma[i][1].powi(2);
+                    s2 += sigma[1].powi(2);
                     for k in 0..3 {
                         max_diff = max_diff.max((r[k] - l[k]).abs());
-                        z2[k] += ((r[k] - p[k]) / sigma[i][k]).powi(2);
+                        z2[k] += ((r[k] - p[k]) / sigma[k]).powi(2);
                     }
                 }
                 let n = t.len() as f64;

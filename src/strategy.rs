@@ -6,7 +6,7 @@
 //! `NAV[+pga][/bp]`, e.g. `imu+geostar`, `imu+geostar+pga`, `truth/bp`, `none+pga`.
 //!
 //! - `NAV` is a navigation strategy of [`crate::fusion::Strategy`] (`none`, `imu`, `geostar`,
-//!   `imu+geostar`, `truth`, …): the track that motion compensation believes;
+//!   `imu+geostar`, `imu+geostar-rts`, `truth`, …): the track that motion compensation believes;
 //! - `+pga` runs phase-gradient autofocus on the image that track gives;
 //! - `/bp` forms the image by time-domain backprojection along the track instead of the
 //!   range-Doppler algorithm (`/rda`, the default, is not written).
@@ -105,12 +105,20 @@ mod tests {
             "none+pga",
             "truth/bp",
             "imu+geostar+pga/bp",
+            "imu+geostar-rts",
+            "imu+geostar-rts+pga",
+            "imu+geostar-rts/bp",
+            "imu+geostar-rts+pga/bp",
         ] {
             let s: StrategySpec = name.parse().unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(s.name(), name);
         }
         let s: StrategySpec = "imu+geostar+pga".parse().unwrap();
         assert_eq!(s.navigation, Strategy::ImuGeostar);
+        assert_eq!(s.autofocus, Autofocus::Pga);
+        // The `-rts` suffix is part of the navigation name; only `+pga` is stripped.
+        let s: StrategySpec = "imu+geostar-rts+pga".parse().unwrap();
+        assert_eq!(s.navigation, Strategy::ImuGeostarRts);
         assert_eq!(s.autofocus, Autofocus::Pga);
         assert_eq!("truth/rda".parse::<StrategySpec>().unwrap().name(), "truth");
         for bad in ["", "magic", "imu+pga+geostar", "truth/xyz", "pga"] {

@@ -277,7 +277,7 @@ impl<const N: usize> Smoother<N> {
             return Err(RtsError::NoEpochs);
         }
         for (i, w) in epochs_t_s.windows(2).enumerate() {
-            if !(w[1] > w[0]) || !w[0].is_finite() || !w[1].is_finite() {
+            if w[1] <= w[0] || !w[0].is_finite() || !w[1].is_finite() {
                 return Err(RtsError::NotIncreasing {
                     index: i + 1,
                     t0: w[0],

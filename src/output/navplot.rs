@@ -1,13 +1,18 @@
 //! # Navigation figures: the seed paper's Figs. 4–6
 //!
 //! Serialises the navigation stage for a reader (MODEL.md §1, §4, §5): the true deviation from
-//! the nominal track against what the IMU, GEOSTAR (with the altimeter) and the fused
-//! IMU+GEOSTAR track believe, and each estimate's error.
+//! the nominal track against what the IMU, GEOSTAR (with the altimeter), the least-squares
+//! fused IMU+GEOSTAR track and the Kalman/RTS track (`imu+geostar-rts`) believe, each
+//! estimate's error, and the RTS smoother's own ±1σ.
 //!
 //! - Deviations are from the nominal track `(v t, 0, H)` (MODEL.md §2): `x − v t`, `y`, `z − H`.
-//! - The PNG (1600×1200, plotters bitmap backend, text in the bundled DejaVu Sans) has three
-//!   panels: cross-track deviations (the paper's figures in one), cross-track errors, and
-//!   vertical errors.
+//! - The PNG (1600×1600, plotters bitmap backend, text in the bundled DejaVu Sans) has four
+//!   panels: cross-track deviations (the paper's figures in one), cross-track errors of every
+//!   estimate, the cross-track errors of the two fused estimates at their own scale with the
+//!   RTS ±1σ band, and vertical errors (IMU and fused, with the band).
+//! - CSV columns: `t_s`, then `truth_`, `imu_`, `geostar_`, `fused_` (least squares) and `rts_`
+//!   deviations `dx_m`, `dy_m`, `dz_m`, then the RTS 1σ `rts_sigma_x_m`, `rts_sigma_y_m`,
+//!   `rts_sigma_z_m`.
 //! - Files are written to a temporary name in the target directory and renamed, so a reader
 //!   never sees a half-written file.
 //! - This module only serialises; it computes nothing the other stages do not.
@@ -26,7 +31,7 @@ static FONT_BYTES: &[u8] = include_bytes!(concat!(
     "/assets/DejaVuSans.ttf"
 ));
 const WIDTH_PX: u32 = 1600;
-const HEIGHT_PX: u32 = 1200;
+const HEIGHT_PX: u32 = 1600;
 
 /// The series of the navigation figure: deviations from nominal, per axis x, y, z, metres.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,20 +42,38 @@ pub struct NavigationPlot {
     pub imu_m: [Vec<f64>; 3],
     pub geostar_m: [Vec<f64>; 3],
     pub fused_m: [Vec<f64>; 3],
+    /// The Kalman/RTS track's deviations and its reported 1σ per axis.
+    pub rts_m: [Vec<f64>; 3],
+    pub rts_sigma_m: [Vec<f64>; 3],
 }
 
 impl NavigationPlot {
-    /// Deviations from nominal of four tracks sampled at the same times.
+    /// Deviations from nominal of five tracks sampled at the same times, and the RTS 1σ.
+    #[allow(clippy::too_many_arguments)]
     pub fn from_tracks(
         title: &str,
         truth: &Track,
         imu: &Track,
         geostar: &Track,
         fused: &Track,
+        rts: &Track,
+        rts_sigma_m: &[[f64; 3]],
         speed_mps: f64,
         altitude_m: f64,
     ) -> Result<Self, String> {
-        for (name, tr) in [("imu", imu), ("geostar", geostar), ("fused", fused)] {
+        if rts_sigma_m.len() != truth.t_s.len() {
+            return Err(format!(
+                "navigation plot: {} RTS σ values for the truth's {} times",
+                rts_sigma_m.len(),
+                truth.t_s.len()
+            ));
+        }
+        for (name, tr) in [
+            ("imu", imu),
+            ("geostar", geostar),
+            ("fused", fused),
+            ("rts", rts),
+        ] {
             if tr.t_s != truth.t_s || tr.position_m.len() != truth.position_m.len() {
                 return Err(format!(
                     "navigation plot: the {name} track is not sampled at the truth's {} times",
@@ -74,6 +97,8 @@ impl NavigationPlot {
             imu_m: dev(imu),
             geostar_m: dev(geostar),
             fused_m: dev(fused),
+            rts_m: dev(rts),
+            rts_sigma_m: std::array::from_fn(|k| rts_sigma_m.iter().map(|s| s[k]).collect()),
         })
     }
 
@@ -87,6 +112,8 @@ impl NavigationPlot {
             ("imu", &self.imu_m),
             ("geostar", &self.geostar_m),
             ("fused", &self.fused_m),
+            ("rts", &self.rts_m),
+            ("rts sigma", &self.rts_sigma_m),
         ] {
             for (axis, s) in series.iter().enumerate() {
                 if s.len() != n {
@@ -135,12 +162,20 @@ pub fn write_navigation_csv(path: &Path, data: &NavigationPlot) -> Result<(), St
         writeln!(
             w,
             "t_s,truth_dx_m,truth_dy_m,truth_dz_m,imu_dx_m,imu_dy_m,imu_dz_m,\
-             geostar_dx_m,geostar_dy_m,geostar_dz_m,fused_dx_m,fused_dy_m,fused_dz_m"
+             geostar_dx_m,geostar_dy_m,geostar_dz_m,fused_dx_m,fused_dy_m,fused_dz_m,\
+             rts_dx_m,rts_dy_m,rts_dz_m,rts_sigma_x_m,rts_sigma_y_m,rts_sigma_z_m"
         )
         .map_err(io)?;
         for i in 0..data.t_s.len() {
             write!(w, "{}", data.t_s[i]).map_err(io)?;
-            for series in [&data.truth_m, &data.imu_m, &data.geostar_m, &data.fused_m] {
+            for series in [
+                &data.truth_m,
+                &data.imu_m,
+                &data.geostar_m,
+                &data.fused_m,
+                &data.rts_m,
+                &data.rts_sigma_m,
+            ] {
                 for axis in series {
                     write!(w, ",{}", axis[i]).map_err(io)?;
                 }
@@ -187,14 +222,27 @@ struct Curve<'a> {
     width: u32,
 }
 
+/// A shaded band between two series (the RTS ±1σ), drawn under the curves.
+struct Band<'a> {
+    label: &'a str,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    color: RGBColor,
+}
+
 fn draw_panel(
     area: &Area<'_>,
     title: &str,
     y_label: &str,
     t_s: &[f64],
+    band: Option<&Band<'_>>,
     curves: &[Curve<'_>],
 ) -> Result<(), String> {
-    let series: Vec<&[f64]> = curves.iter().map(|c| c.values.as_slice()).collect();
+    let mut series: Vec<&[f64]> = curves.iter().map(|c| c.values.as_slice()).collect();
+    if let Some(b) = band {
+        series.push(&b.lower);
+        series.push(&b.upper);
+    }
     let (y0, y1) = range_of(&series);
     let (t0, t1) = (t_s[0], t_s[t_s.len() - 1]);
     let mut chart = ChartBuilder::on(area)
@@ -213,6 +261,20 @@ fn draw_panel(
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| format!("drawing {title}: {e}"))?;
+    if let Some(b) = band {
+        let fill = b.color.mix(0.35).filled();
+        let outline: Vec<(f64, f64)> = t_s
+            .iter()
+            .copied()
+            .zip(b.upper.iter().copied())
+            .chain(t_s.iter().copied().zip(b.lower.iter().copied()).rev())
+            .collect();
+        chart
+            .draw_series(std::iter::once(Polygon::new(outline, fill)))
+            .map_err(|e| format!("drawing {title}: {e}"))?
+            .label(b.label)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 7), (x + 32, y + 7)], fill));
+    }
     for c in curves {
         let style = ShapeStyle::from(c.color).stroke_width(c.width);
         chart
@@ -248,11 +310,21 @@ pub fn write_navigation_png(path: &Path, data: &NavigationPlot) -> Result<(), St
         let root = root
             .titled(&data.title, (FONT_NAME, 30))
             .map_err(|e| e.to_string())?;
-        let panels = root.split_evenly((3, 1));
+        let panels = root.split_evenly((4, 1));
         let truth_c = RGBColor(0, 0, 0);
         let imu_c = RGBColor(214, 39, 40);
         let geostar_c = RGBColor(120, 160, 220);
         let fused_c = RGBColor(44, 160, 44);
+        let rts_c = RGBColor(148, 103, 189);
+        let band_c = RGBColor(197, 176, 213);
+        // The band is the smoother's ±1σ about zero: its error curve should stay inside it
+        // about 68 % of the time.
+        let rts_band = |axis: usize| Band {
+            label: "Kalman/RTS ±1σ (its own)",
+            lower: data.rts_sigma_m[axis].iter().map(|s| -s).collect(),
+            upper: data.rts_sigma_m[axis].clone(),
+            color: band_c,
+        };
         let err = |est: &[Vec<f64>; 3], axis: usize| -> Vec<f64> {
             est[axis]
                 .iter()
@@ -260,12 +332,25 @@ pub fn write_navigation_png(path: &Path, data: &NavigationPlot) -> Result<(), St
                 .map(|(e, t)| e - t)
                 .collect()
         };
+        let ls_curve = |axis: usize, label| Curve {
+            label,
+            values: err(&data.fused_m, axis),
+            color: fused_c,
+            width: 3,
+        };
+        let rts_curve = |axis: usize, label| Curve {
+            label,
+            values: err(&data.rts_m, axis),
+            color: rts_c,
+            width: 2,
+        };
         // Noisy GEOSTAR first and fused last, so the fused track lies visibly on the truth.
         draw_panel(
             &panels[0],
             "Cross-track deviation from the nominal track (paper Figs. 4–6)",
             "y deviation (m)",
             &data.t_s,
+            None,
             &[
                 Curve {
                     label: "GEOSTAR",
@@ -298,6 +383,7 @@ pub fn write_navigation_png(path: &Path, data: &NavigationPlot) -> Result<(), St
             "Cross-track error of each estimate (estimate − truth)",
             "y error (m)",
             &data.t_s,
+            None,
             &[
                 Curve {
                     label: "GEOSTAR",
@@ -311,38 +397,37 @@ pub fn write_navigation_png(path: &Path, data: &NavigationPlot) -> Result<(), St
                     color: imu_c,
                     width: 2,
                 },
-                Curve {
-                    label: "IMU+GEOSTAR (fused)",
-                    values: err(&data.fused_m, 1),
-                    color: fused_c,
-                    width: 3,
-                },
+                ls_curve(1, "IMU+GEOSTAR (least squares)"),
+                rts_curve(1, "IMU+GEOSTAR (Kalman/RTS)"),
             ],
         )?;
         draw_panel(
             &panels[2],
-            "Vertical error of each estimate (altimeter for GEOSTAR)",
+            "Cross-track error of the fused estimates, with the RTS smoother's ±1σ",
+            "y error (m)",
+            &data.t_s,
+            Some(&rts_band(1)),
+            &[
+                ls_curve(1, "IMU+GEOSTAR (least squares)"),
+                rts_curve(1, "IMU+GEOSTAR (Kalman/RTS)"),
+            ],
+        )?;
+        draw_panel(
+            &panels[3],
+            "Vertical error of the IMU and the fused estimates (the altimeter alone is off this \
+             scale)",
             "z error (m)",
             &data.t_s,
+            Some(&rts_band(2)),
             &[
-                Curve {
-                    label: "altimeter",
-                    values: err(&data.geostar_m, 2),
-                    color: geostar_c,
-                    width: 1,
-                },
                 Curve {
                     label: "IMU",
                     values: err(&data.imu_m, 2),
                     color: imu_c,
                     width: 2,
                 },
-                Curve {
-                    label: "IMU+altimeter (fused)",
-                    values: err(&data.fused_m, 2),
-                    color: fused_c,
-                    width: 3,
-                },
+                ls_curve(2, "IMU+altimeter (least squares)"),
+                rts_curve(2, "IMU+altimeter (Kalman/RTS)"),
             ],
         )?;
         root.present().map_err(|e| e.to_string())?;
@@ -399,22 +484,24 @@ mod tests {
         // Seed 3 is typical: its fused cross-track RMS is 0.45 m, the Monte Carlo value.
         let nav = simulate(&truth, 30.0, &imu, &g, &a, 3).unwrap();
         let t = pulse_times_s(18_001, 600.0);
-        let est = |s| {
+        let full = |s| {
             let config = FusionConfig {
                 degree: 2,
                 sensors: SensorModel::new(&imu, &g, &a),
             };
-            estimate(s, &nav, Some(&truth), &t, 150.0, 5000.0, &config)
-                .unwrap()
-                .track
+            estimate(s, &nav, Some(&truth), &t, 150.0, 5000.0, &config).unwrap()
         };
+        let est = |s| full(s).track;
+        let rts = full(Strategy::ImuGeostarRts);
         NavigationPlot::from_tracks(
             "Seed scenario (seed 3): IMU 50 Hz, GEOSTAR 5 Hz (10 m²), altimeter 5 Hz (1 m), \
-             quadratic fit",
+             quadratic fit and Kalman/RTS",
             &truth.sample(&t),
             &est(Strategy::Imu),
             &est(Strategy::Geostar),
             &est(Strategy::ImuGeostar),
+            &rts.track,
+            rts.sigma_m.as_ref().unwrap(),
             150.0,
             5000.0,
         )
@@ -438,7 +525,8 @@ mod tests {
         assert_eq!(
             lines.next().unwrap(),
             "t_s,truth_dx_m,truth_dy_m,truth_dz_m,imu_dx_m,imu_dy_m,imu_dz_m,geostar_dx_m,\
-             geostar_dy_m,geostar_dz_m,fused_dx_m,fused_dy_m,fused_dz_m"
+             geostar_dy_m,geostar_dz_m,fused_dx_m,fused_dy_m,fused_dz_m,rts_dx_m,rts_dy_m,\
+             rts_dz_m,rts_sigma_x_m,rts_sigma_y_m,rts_sigma_z_m"
         );
         assert_eq!(lines.count(), data.t_s.len());
         // No temporary file is left behind.
