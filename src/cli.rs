@@ -417,7 +417,7 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
         .map_err(pipeline_failure)?;
     let mut summary = serde_json::Map::new();
     let mut lines = vec![format!(
-        "{:12} {:>18} {:>18} {:>18} {:>18}",
+        "{:16} {:>18} {:>18} {:>18} {:>18}",
         "strategy", "rms x (m)", "rms y (m)", "rms z (m)", "rms LOS (m)"
     )];
     for (si, s) in strategies.iter().enumerate() {
@@ -433,7 +433,7 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
             cells.push(format!("{m:>9.4} ± {sd:<7.4}"));
         }
         summary.insert(s.to_string(), serde_json::Value::Object(entry));
-        lines.push(format!("{:12} {}", s.to_string(), cells.join(" ")));
+        lines.push(format!("{:16} {}", s.to_string(), cells.join(" ")));
     }
     let doc = serde_json::json!({
         "scene": scene.name,
