@@ -8,7 +8,7 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use sarmoco::fusion::Strategy;
-use sarmoco::output::{self, figures, image, navplot, npy, report};
+use sarmoco::output::{self, figures, image, navplot, npy, phaseplot, report};
 use sarmoco::pipeline::{self, Progress, RunResult};
 use sarmoco::scene::{self, Scene};
 use std::collections::BTreeMap;
@@ -247,6 +247,11 @@ fn write_products(
             let png = format!("{}.png", s.name);
             image::write_slc_png(&out.join(&png), &s.slc, args.dynamic_range_db)?;
             mine.insert("image".to_string(), png);
+            if let Some(af) = &s.autofocus {
+                let name = format!("phase_error_{}.png", s.name);
+                phaseplot::write_phase_error_png(&out.join(&name), &s.name, af)?;
+                mine.insert("phase_error".to_string(), name);
+            }
         }
         files.insert(s.name.clone(), mine);
     }

@@ -3,7 +3,8 @@
 //! Exporters only serialise; every number they write was computed upstream.
 //! - [`npy`]: complex64 `.npy` arrays readable by `numpy.load`;
 //! - [`image`]: dB images of SLCs and of the quality chips (PNG);
-//! - [`report`]: `report.json` (the product's API) and `report.md`.
+//! - [`report`]: `report.json` (the product's API) and `report.md`;
+//! - [`phaseplot`]: the autofocus figure `phase_error_S.png` of each `+pga` strategy.
 //!
 //! Every file is written to a temporary name in its directory and renamed into place
 //! ([`write_atomic`]), so an interrupted run never leaves a truncated file that looks complete.
@@ -12,6 +13,7 @@ pub mod figures;
 pub mod image;
 pub mod navplot;
 pub mod npy;
+pub mod phaseplot;
 pub mod report;
 
 use std::io::Write;

@@ -7,6 +7,7 @@
 //! `reason` say why.
 
 use super::{OutputError, write_atomic};
+use crate::autofocus::AutofocusReport;
 use crate::focus::ImageGrid;
 use crate::pipeline::RunResult;
 use crate::quality::{TargetQuality, TargetStatus, Theory};
@@ -73,6 +74,9 @@ pub struct StrategyReport {
     pub image_grid: ImageGrid,
     pub targets: Vec<TargetQuality>,
     pub files: BTreeMap<String, String>,
+    /// What autofocus estimated, for `+pga` strategies only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub autofocus: Option<AutofocusReport>,
 }
 
 /// Per-axis RMS navigation error and the LOS error at the reference range, m.
@@ -171,6 +175,7 @@ pub fn build(
                 image_grid: s.slc.grid,
                 targets: s.measurements.iter().map(|m| m.quality.clone()).collect(),
                 files: files.get(&s.name).cloned().unwrap_or_default(),
+                autofocus: s.autofocus.clone(),
             })
             .collect(),
         timings_s,
@@ -297,6 +302,19 @@ pub fn markdown(report: &Report) -> String {
             .collect();
         if !notes.is_empty() {
             let _ = writeln!(md, "\n{}", notes.join("\n"));
+        }
+        if let Some(a) = &st.autofocus {
+            let _ = writeln!(
+                md,
+                "\nAutofocus: {} iteration(s){}, {} scatterers; true residual phase RMS {:.3} rad, \
+                 estimate − true residual RMS {:.3} rad (constant and linear term per covered \
+                 stretch removed: PGA cannot observe them).",
+                a.iterations,
+                if a.converged { ", converged" } else { "" },
+                a.scatterers,
+                a.true_residual_rms_rad,
+                a.rms_difference_rad
+            );
         }
         md.push('\n');
     }
