@@ -571,10 +571,10 @@ fn fill_gaps(y: &mut [f64], segments: &[(usize, usize)]) {
         let (y0, y1) = (y[i0], y[i1]);
         let (d0, d1) = (slope_at_end(y, left), slope_at_start(y, right));
         let h = (i1 - i0) as f64;
-        for i in i0 + 1..i1 {
+        for (i, v) in y.iter_mut().enumerate().take(i1).skip(i0 + 1) {
             let s = (i - i0) as f64 / h;
             let (s2, s3) = (s * s, s * s * s);
-            y[i] = (2.0 * s3 - 3.0 * s2 + 1.0) * y0
+            *v = (2.0 * s3 - 3.0 * s2 + 1.0) * y0
                 + (s3 - 2.0 * s2 + s) * h * d0
                 + (-2.0 * s3 + 3.0 * s2) * y1
                 + (s3 - s2) * h * d1;
