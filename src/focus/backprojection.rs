@@ -1,22 +1,427 @@
-//! # Time-domain backprojection (reserved: not built yet)
+//! # Time-domain backprojection
 //!
-//! The exact reference focuser of MODEL.md §7: every pixel of the zero-Doppler grid summed
-//! coherently over the pulses that see it, along the strategy's estimated track. Until it is
-//! built, a `/bp` strategy fails with an error that says so.
+//! The exact reference focuser of MODEL.md §7: every pixel of the zero-Doppler grid is the
+//! coherent sum, over the pulses whose main lobe sees it, of the range-compressed pulse read
+//! at the pixel's exact two-way delay along the strategy's **estimated** track, times the
+//! conjugate carrier phase (Cumming & Wong §2.6 and the time-domain correlator of §4):
+//!
+//! `I(x_k, r_j) = S(r_j) Σ_p w_p · s_p(2 R_p / c) · exp(+j4π f0 R_p / c)`,
+//! `R_p = |P̂(t_p) − X(x_k, r_j)|`, computed in f64 (MODEL.md §2).
+//!
+//! No MoCo approximation is made: the track enters only through `R_p`, so the two-step
+//! residual `dy sin θ · φ²/2` of MODEL.md §6 does not exist here.
+//!
+//! **Grid.** The pixels are the range-Doppler output's (MODEL.md §2): row `k` at
+//! `x = v k / PRF`, columns `j` the swath's range bins of [`range_doppler::swath_columns`]
+//! at spacing `c / (2 fs)`, so the same quality code scores both. Pixel `(k, j)` is the
+//! ground point `X = (v k / PRF, sqrt(r_j² − H²), 0)`, at zero Doppler and slant range `r_j` from
+//! the nominal track; the ground plane `z = 0` is the one the second-order MoCo assumes too.
+//!
+//! **Range data.** Each pulse's range spectrum is zero-padded to `UPSAMPLE = 8` times its
+//! length and inverse transformed (scaled `1 / n_rg`, so that every 8th sample is a fast-time
+//! sample of `range_compression::to_fast_time`). The data are baseband and the range
+//! filter is zero outside `|f_τ| ≤ B/2`, so the zeros go in at Nyquist, the spectral minimum.
+//! The pixel's delay is then read by **linear interpolation** of the 8× data. For a tone at
+//! `ν` cycles per upsampled sample, linear interpolation at fractional offset `a` has the gain
+//! `≈ exp(j2πνa) (1 − (2πν)² a(1 − a)/2)`: at the band edge `ν = B / (2 · 8 fs)` (0.052 for
+//! the default scene) the worst error is `(πν)²/2 = −37.5 dB` (at `a = ½`), the mean gain loss
+//! over offsets `(2πν)²/12`, below 0.03 dB averaged over a uniform band, and the part that
+//! changes from pulse to pulse is under −48 dB and adds incoherently across the aperture:
+//! far below the −39.6 dB azimuth sidelobes that BP must reproduce. A 16-tap sinc on the
+//! original samples would cost twice as much per pixel-pulse for no visible gain.
+//!
+//! **Weights.** The data already carry the two-way pattern `G(u)`. A pulse contributes if
+//! `|u| ≤ 1`, `u = La sin φ / λ`, `sin φ = (x_pixel − x_apc) / R`: the processed Doppler band
+//! `|f| ≤ 2v/La` of the range-Doppler focuser, pulse `p` mapping to `f = 2 v sin φ / λ`. It is
+//! weighted by `W_a(f / B_a) = W_a(u / 2)`, the azimuth window the RDA applies in Doppler, times
+//! `cos^{3/2} φ`: the RDA's stationary-phase spectrum has the amplitude `1 / sqrt(|dφ/dt|)`
+//! and `df = K_a cos³φ dt`, so a sum over pulses weights the band by an extra `cos^{−3/2} φ`
+//! relative to the RDA's (`1 − 10⁻³` at the band edge: it matters only for exact agreement).
+//!
+//! **Scale.** The sum over pulses is `PRF` times a slow-time integral; the RDA's azimuth
+//! compression gives, by stationary phase, `sqrt(K_a)` times the same integral, `K_a = 2 v² /
+//! (λ r)` the azimuth FM rate at range `r`. Hence `S(r_j) = sqrt(K_a(r_j)) / PRF`, with `v` the
+//! nominal speed: a target of amplitude σ has the same `peak_db` in both images (to a few
+//! hundredths of a dB). The peak **phase** is zero at the target for BP (the carrier term is
+//! exactly removed); the RDA's stationary-phase constant `−π/4` is compensated in
+//! [`range_doppler`], so the two agree. At a pixel off the target both carry the same phase
+//! `4π (r_j − R0) / λ` of the zero-Doppler grid.
+//!
+//! **Region.** `processing.bp_region = "chips"` (the default) forms only the pixels within
+//! `± bp_chip_azimuth_m × ± bp_chip_range_m` of each expected target and leaves the others
+//! zero; `"full"` forms the whole grid, in blocks of rows so that the upsampled data in memory
+//! stay bounded. The cost is `O(pixels × pulses in the aperture)`: about `2 r λ / (La · v/PRF)`
+//! pulses per pixel (2100 at 10 km for the default scene), some 25 ns each on one core.
+//!
+//! Assumptions: stop and go; targets on the ground plane `z = 0` (a target above it is imaged
+//! with a small, motion-dependent error); the estimated track's `x` is the along-track
+//! coordinate of the APC at each pulse (no monotonicity is assumed).
+//!
+//! ## References
+//! - Cumming & Wong, *Digital Processing of SAR Data* (2005), §3.3 (stationary phase), ch. 6
+//!   (the RDA this is checked against).
+//! - MODEL.md §2, §6, §7.
 
-use super::Slc;
 use super::range_compression::RangeSpectrum;
+use super::range_doppler::swath_columns;
+use super::{ImageGrid, Slc};
 use crate::quality::ExpectedTarget;
-use crate::scene::Scene;
+use crate::scene::{BpRegion, C_MPS, Scene};
+use num_complex::{Complex, Complex32};
+use rayon::prelude::*;
 use rustfft::FftPlanner;
+use std::f64::consts::PI;
+use std::ops::Range;
 
-/// Focuses range spectra by backprojection along `track_m` (one APC per pulse).
+/// Range upsampling factor of the compressed pulses before linear interpolation.
+pub const UPSAMPLE: usize = 8;
+/// Rows per block in the `full` region: bounds the upsampled data held at once (about
+/// `(rows + aperture) × swath samples × 8` complex values, ~100 MB for the default scene).
+const FULL_BLOCK_ROWS: usize = 1024;
+/// Entries of the azimuth weight table over `u ∈ [−1, 1]`.
+const WEIGHT_TABLE: usize = 4096;
+
+/// Upsamples one compressed pulse by `factor` from its range spectrum (`n` bins, FFT order):
+/// zeros inserted at Nyquist (the spectral minimum of baseband data), inverse FFT of length
+/// `n · factor`, scaled `1 / n` so that sample `factor · i` equals fast-time sample `i`.
+pub fn upsample_pulse(
+    spectrum_row: &[Complex32],
+    factor: usize,
+    planner: &mut FftPlanner<f32>,
+) -> Vec<Complex32> {
+    let n = spectrum_row.len();
+    let mut padded = vec![Complex32::new(0.0, 0.0); n * factor];
+    pad_spectrum(spectrum_row, &mut padded);
+    planner.plan_fft_inverse(n * factor).process(&mut padded);
+    let scale = 1.0 / n as f32;
+    padded.iter_mut().for_each(|s| *s *= scale);
+    padded
+}
+
+/// Copies an `n`-bin spectrum into the longer `padded`, the zeros at Nyquist: bins below
+/// `n/2` stay at the start, the rest (negative frequencies) go to the end.
+fn pad_spectrum(row: &[Complex32], padded: &mut [Complex32]) {
+    let (n, m) = (row.len(), padded.len());
+    let half = n / 2;
+    padded
+        .iter_mut()
+        .for_each(|s| *s = Complex32::new(0.0, 0.0));
+    padded[..half].copy_from_slice(&row[..half]);
+    padded[m - (n - half)..].copy_from_slice(&row[half..]);
+}
+
+/// Linear interpolation of `data` at fractional index `pos`; zero outside the samples.
+#[inline]
+pub fn interpolate_linear(data: &[Complex32], pos: f64) -> Complex32 {
+    if !(pos >= 0.0) {
+        return Complex32::new(0.0, 0.0);
+    }
+    let i = pos as usize;
+    if i + 1 >= data.len() {
+        return Complex32::new(0.0, 0.0);
+    }
+    let a = (pos - i as f64) as f32;
+    data[i] * (1.0 - a) + data[i + 1] * a
+}
+
+/// A rectangle of the output grid: rows (azimuth) and columns (range) of the image.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Region {
+    pub rows: Range<usize>,
+    pub cols: Range<usize>,
+}
+
+/// The rectangles that `scene.processing.bp_region` asks for on `grid`: one per target
+/// (`chips`, clipped to the grid; empty ones dropped) or row blocks of the whole grid (`full`).
+pub fn regions(scene: &Scene, grid: &ImageGrid, targets: &[ExpectedTarget]) -> Vec<Region> {
+    match scene.processing.bp_region {
+        BpRegion::Full => (0..grid.n_az)
+            .step_by(FULL_BLOCK_ROWS)
+            .map(|k0| Region {
+                rows: k0..(k0 + FULL_BLOCK_ROWS).min(grid.n_az),
+                cols: 0..grid.n_rg,
+            })
+            .collect(),
+        BpRegion::Chips => {
+            let span = |centre: f64, half: f64, origin: f64, spacing: f64, n: usize| {
+                let lo = ((centre - half - origin) / spacing).floor().max(0.0) as usize;
+                let hi = (((centre + half - origin) / spacing).ceil() + 1.0).max(0.0) as usize;
+                lo.min(n)..hi.min(n)
+            };
+            targets
+                .iter()
+                .map(|t| Region {
+                    rows: span(
+                        t.azimuth_m,
+                        scene.processing.bp_chip_azimuth_m,
+                        grid.azimuth_origin_m,
+                        grid.azimuth_spacing_m,
+                        grid.n_az,
+                    ),
+                    cols: span(
+                        t.slant_range_m,
+                        scene.processing.bp_chip_range_m,
+                        grid.range_origin_m,
+                        grid.range_spacing_m,
+                        grid.n_rg,
+                    ),
+                })
+                .filter(|r| !r.rows.is_empty() && !r.cols.is_empty())
+                .collect()
+        }
+    }
+}
+
+/// Focuses range spectra by backprojection along `track_m` (one estimated APC per pulse) onto
+/// the range-Doppler output grid; see the module doc for the weights, scale and phase.
 pub fn focus(
-    _spectrum: &RangeSpectrum,
-    _scene: &Scene,
-    _track_m: &[[f64; 3]],
-    _targets: &[ExpectedTarget],
-    _planner: &mut FftPlanner<f32>,
+    spectrum: &RangeSpectrum,
+    scene: &Scene,
+    track_m: &[[f64; 3]],
+    targets: &[ExpectedTarget],
+    planner: &mut FftPlanner<f32>,
 ) -> Result<Slc, String> {
-    Err("the backprojection focuser (/bp) is not available in this build".to_string())
+    let data_grid = spectrum.grid;
+    if track_m.len() != data_grid.n_az {
+        return Err(format!(
+            "backprojection: the track has {} positions but the data have {} pulses",
+            track_m.len(),
+            data_grid.n_az
+        ));
+    }
+    let (first, last) = swath_columns(
+        scene,
+        data_grid.n_rg,
+        data_grid.fast_time_start_s,
+        data_grid.sample_rate_hz,
+    );
+    let grid = ImageGrid {
+        n_az: data_grid.n_az,
+        n_rg: last - first + 1,
+        azimuth_origin_m: 0.0,
+        azimuth_spacing_m: scene.platform.speed_mps / data_grid.prf_hz,
+        range_origin_m: data_grid.slant_range_m(first as f64),
+        range_spacing_m: data_grid.range_spacing_m(),
+    };
+    let projector = Projector::new(scene, spectrum, track_m, &grid, planner);
+    let mut image = vec![Complex32::new(0.0, 0.0); grid.n_az * grid.n_rg];
+    for region in regions(scene, &grid, targets) {
+        let block = projector.region(&region);
+        let width = region.cols.len();
+        for (i, k) in region.rows.clone().enumerate() {
+            let start = k * grid.n_rg + region.cols.start;
+            image[start..start + width].copy_from_slice(&block[i * width..(i + 1) * width]);
+        }
+    }
+    Ok(Slc { grid, data: image })
+}
+
+/// Everything one pixel-pulse sum needs, computed once per image.
+struct Projector<'a> {
+    spectrum: &'a RangeSpectrum,
+    track_m: &'a [[f64; 3]],
+    grid: ImageGrid,
+    altitude_m: f64,
+    /// `La / λ`: `u = (La / λ) sin φ`.
+    u_per_sin: f64,
+    /// `4π f0 / c`, rad per metre of one-way range.
+    carrier_rad_per_m: f64,
+    /// Sample rate of the upsampled pulses, `U fs`.
+    upsampled_rate_hz: f64,
+    fast_time_start_s: f64,
+    /// `W_a(u/2) cos^{3/2} φ` at `u = −1 + 2 i / (WEIGHT_TABLE − 1)`.
+    weights: Vec<f64>,
+    /// Half the along-track span a pixel at the far edge is seen over, with a margin.
+    half_aperture_m: f64,
+    speed_mps: f64,
+    prf_hz: f64,
+    wavelength_m: f64,
+    ifft: std::sync::Arc<dyn rustfft::Fft<f32>>,
+}
+
+impl<'a> Projector<'a> {
+    fn new(
+        scene: &Scene,
+        spectrum: &'a RangeSpectrum,
+        track_m: &'a [[f64; 3]],
+        grid: &ImageGrid,
+        planner: &mut FftPlanner<f32>,
+    ) -> Self {
+        let lambda = scene.radar.wavelength_m();
+        let la = scene.radar.antenna_length_m;
+        let window = &scene.processing.azimuth_window;
+        let weights = (0..WEIGHT_TABLE)
+            .map(|i| {
+                let u = -1.0 + 2.0 * i as f64 / (WEIGHT_TABLE - 1) as f64;
+                let sin_phi = u * lambda / la;
+                let cos2 = (1.0 - sin_phi * sin_phi).max(0.0);
+                // W_a at f/B_a = (2 v sin φ / λ) / (4 v / La) = u / 2; the window is zero
+                // beyond ±½, so the band edge u = ±1 keeps its edge value.
+                window.weight((0.5 * u).clamp(-0.5, 0.5)) * cos2.powf(0.75)
+            })
+            .collect();
+        let far_m = grid.range_origin_m + grid.n_rg as f64 * grid.range_spacing_m;
+        Self {
+            spectrum,
+            track_m,
+            grid: *grid,
+            altitude_m: scene.platform.altitude_m,
+            u_per_sin: la / lambda,
+            carrier_rad_per_m: 4.0 * PI * scene.radar.carrier_hz / C_MPS,
+            upsampled_rate_hz: spectrum.grid.sample_rate_hz * UPSAMPLE as f64,
+            fast_time_start_s: spectrum.grid.fast_time_start_s,
+            weights,
+            // The estimated track may sit metres off the nominal one: 2 % and 20 m of margin
+            // on the nominal half-aperture; the |u| ≤ 1 test per pulse is the exact limit.
+            half_aperture_m: 1.02 * scene.half_aperture_m(far_m + 50.0) + 20.0,
+            speed_mps: scene.platform.speed_mps,
+            prf_hz: spectrum.grid.prf_hz,
+            wavelength_m: lambda,
+            ifft: planner.plan_fft_inverse(spectrum.grid.n_rg * UPSAMPLE),
+        }
+    }
+
+    fn x_m(&self, k: usize) -> f64 {
+        self.grid.azimuth_origin_m + k as f64 * self.grid.azimuth_spacing_m
+    }
+
+    fn r_m(&self, j: usize) -> f64 {
+        self.grid.range_origin_m + j as f64 * self.grid.range_spacing_m
+    }
+
+    /// Ground coordinate of a pixel at slant range `r` from the nominal track; `None` inside
+    /// the nadir.
+    fn ground_m(&self, r: f64) -> Option<f64> {
+        let g2 = r * r - self.altitude_m * self.altitude_m;
+        (g2 > 0.0).then(|| g2.sqrt())
+    }
+
+    #[inline]
+    fn weight(&self, u: f64) -> f64 {
+        let p = (u + 1.0) * 0.5 * (WEIGHT_TABLE - 1) as f64;
+        let i = (p as usize).min(WEIGHT_TABLE - 2);
+        let a = p - i as f64;
+        self.weights[i] * (1.0 - a) + self.weights[i + 1] * a
+    }
+
+    /// The pixels of one region, `[rows][cols]` row-major.
+    fn region(&self, region: &Region) -> Vec<Complex32> {
+        let width = region.cols.len();
+        let mut out = vec![Complex32::new(0.0, 0.0); region.rows.len() * width];
+        let (x0, x1) = (self.x_m(region.rows.start), self.x_m(region.rows.end - 1));
+        let ground: Vec<Option<f64>> = region
+            .cols
+            .clone()
+            .map(|j| self.ground_m(self.r_m(j)))
+            .collect();
+        let valid: Vec<f64> = ground.iter().flatten().copied().collect();
+        let (Some(&y0), Some(&y1)) = (valid.first(), valid.last()) else {
+            return out;
+        };
+        // Pulses that may see some pixel of the region.
+        let sees = |p: &usize| {
+            let x = self.track_m[*p][0];
+            x >= x0 - self.half_aperture_m && x <= x1 + self.half_aperture_m
+        };
+        let n_az = self.spectrum.grid.n_az;
+        let Some(p0) = (0..n_az).find(|p| sees(p)) else {
+            return out;
+        };
+        let p1 = (0..n_az).rev().find(|p| sees(p)).unwrap_or(p0) + 1;
+
+        // Fast-time window in the upsampled samples: the nearest and farthest pixel over
+        // those pulses, plus two original samples for the interpolation's neighbour.
+        let (mut r_min, mut r_max) = (f64::INFINITY, 0.0f64);
+        for apc in &self.track_m[p0..p1] {
+            let dist = |x: f64, y: f64| {
+                ((x - apc[0]).powi(2) + (y - apc[1]).powi(2) + apc[2].powi(2)).sqrt()
+            };
+            r_min = r_min.min(dist(apc[0].clamp(x0, x1), y0.max(apc[1].min(y1))));
+            let far_x = if (apc[0] - x0).abs() > (apc[0] - x1).abs() {
+                x0
+            } else {
+                x1
+            };
+            r_max = r_max.max(dist(far_x, y1)).max(dist(far_x, y0));
+        }
+        let to_sample =
+            |r: f64| (2.0 * r / C_MPS - self.fast_time_start_s) * self.upsampled_rate_hz;
+        let n_up = self.spectrum.grid.n_rg * UPSAMPLE;
+        let s_lo = ((to_sample(r_min).floor() as isize) - 2 * UPSAMPLE as isize).max(0) as usize;
+        let s_hi =
+            ((to_sample(r_max).ceil() as isize + 2 * UPSAMPLE as isize).max(0) as usize).min(n_up);
+        if s_lo >= s_hi {
+            return out;
+        }
+        let window_len = s_hi - s_lo;
+
+        // Upsampled compressed pulses p0..p1, the window s_lo..s_hi of each.
+        let n_rg = self.spectrum.grid.n_rg;
+        let mut pulses = vec![Complex32::new(0.0, 0.0); (p1 - p0) * window_len];
+        let scratch_len = self.ifft.get_inplace_scratch_len();
+        let scale = 1.0 / n_rg as f32;
+        pulses.par_chunks_mut(window_len).enumerate().for_each_init(
+            || {
+                (
+                    vec![Complex32::new(0.0, 0.0); n_up],
+                    vec![Complex32::new(0.0, 0.0); scratch_len],
+                )
+            },
+            |(padded, scratch), (i, dst)| {
+                let p = p0 + i;
+                pad_spectrum(&self.spectrum.data[p * n_rg..(p + 1) * n_rg], padded);
+                self.ifft.process_with_scratch(padded, scratch);
+                for (d, s) in dst.iter_mut().zip(&padded[s_lo..s_hi]) {
+                    *d = s * scale;
+                }
+            },
+        );
+
+        // The sums, in parallel over output rows.
+        let offset = s_lo as f64;
+        let sample_at =
+            |r: f64| (2.0 * r / C_MPS - self.fast_time_start_s) * self.upsampled_rate_hz - offset;
+        let row_scale: Vec<f64> = region
+            .cols
+            .clone()
+            .map(|j| {
+                let ka = 2.0 * self.speed_mps.powi(2) / (self.wavelength_m * self.r_m(j));
+                ka.sqrt() / self.prf_hz
+            })
+            .collect();
+        out.par_chunks_mut(width).enumerate().for_each_init(
+            || vec![Complex::<f64>::new(0.0, 0.0); width],
+            |acc, (i, row)| {
+                let x = self.x_m(region.rows.start + i);
+                acc.iter_mut().for_each(|a| *a = Complex::new(0.0, 0.0));
+                for p in p0..p1 {
+                    let apc = &self.track_m[p];
+                    let dx = x - apc[0];
+                    if dx.abs() > self.half_aperture_m {
+                        continue;
+                    }
+                    let data = &pulses[(p - p0) * window_len..(p - p0 + 1) * window_len];
+                    let dz2 = apc[2] * apc[2];
+                    for (a, y) in acc.iter_mut().zip(&ground) {
+                        let Some(y) = y else { continue };
+                        let dy = y - apc[1];
+                        let r = (dx * dx + dy * dy + dz2).sqrt();
+                        let u = self.u_per_sin * dx / r;
+                        if u.abs() > 1.0 {
+                            continue;
+                        }
+                        let s = interpolate_linear(data, sample_at(r));
+                        let w = self.weight(u);
+                        let (sin, cos) = (self.carrier_rad_per_m * r).sin_cos();
+                        let z = Complex::new(s.re as f64, s.im as f64) * Complex::new(cos, sin);
+                        *a += z * w;
+                    }
+                }
+                for ((o, a), g) in row.iter_mut().zip(acc.iter()).zip(&row_scale) {
+                    *o = Complex32::new((a.re * g) as f32, (a.im * g) as f32);
+                }
+            },
+        );
+        out
+    }
 }

@@ -17,8 +17,10 @@
 //!    accurate (its error grows with the fractional shift);
 //! 5. second-order MoCo (optional): per range bin, back to azimuth time (scaled `1/n_az`),
 //!    multiply, forward again (MODEL.md §6, the accurate order);
-//! 6. azimuth matched filter `W_a(f_η / B_a) exp(+j4π r f0 D(f_η) / c)` over the processed
-//!    band `|f_η| ≤ B_a/2 = 2v/La` (C&W eq. 6.26), zero outside it;
+//! 6. azimuth matched filter `W_a(f_η / B_a) exp(+j4π r f0 D(f_η) / c + jπ/4)` over the
+//!    processed band `|f_η| ≤ B_a/2 = 2v/La` (C&W eq. 6.26), zero outside it; the `π/4`
+//!    removes the stationary-phase constant of the azimuth spectrum, so that a target's peak
+//!    phase is that of its σ, as in the exact backprojection image;
 //! 7. azimuth IFFT, scaled by `1/n_az`.
 //!
 //! Only the range bins inside `[near_range_m, far_range_m]` are carried from step 5 on, and they
@@ -36,7 +38,7 @@ use crate::scene::{C_MPS, Scene};
 use num_complex::{Complex, Complex32};
 use rayon::prelude::*;
 use rustfft::FftPlanner;
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_4, PI};
 
 /// Migration factor `D(f_η) = sqrt(1 − (λ f_η / 2v)²)` (C&W eq. 6.17); `None` beyond the
 /// physical Doppler limit.
@@ -172,7 +174,12 @@ pub fn focus(
                     continue;
                 }
                 let d = d_of[b].expect("inside the processed band D exists");
-                let z = Complex::<f64>::from_polar(1.0, k * d);
+                // + π/4: the stationary-phase constant of the azimuth spectrum. The azimuth
+                // phase −4π R(t)/λ has a negative second derivative −(4π/λ) v² cos³φ / R0, so
+                // ∫ e^{jφ(t)} dt ≈ sqrt(2π/|φ''|) e^{jφ(t*)} e^{−jπ/4} (C&W §3.3, the principle of stationary phase):
+                // without it a target's peak phase would be −π/4, not the phase of its σ,
+                // and would differ by π/4 from the exact backprojection image.
+                let z = Complex::<f64>::from_polar(1.0, k * d + FRAC_PI_4);
                 *s *= Complex32::new(z.re as f32, z.im as f32) * (w * az_scale);
             }
             az.inverse.process_with_scratch(row, scratch);

@@ -69,6 +69,9 @@ pub struct RawProcessing {
     pub chip_size: Option<i64>,
     pub search_azimuth_m: Option<f64>,
     pub search_range_m: Option<f64>,
+    pub bp_region: Option<String>,
+    pub bp_chip_azimuth_m: Option<f64>,
+    pub bp_chip_range_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]

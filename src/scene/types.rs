@@ -82,6 +82,15 @@ pub enum Focuser {
     Backprojection,
 }
 
+/// Which pixels the backprojection focuser forms (see `focus::backprojection`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BpRegion {
+    /// A rectangle about each expected target; every other pixel is zero.
+    Chips,
+    /// The whole zero-Doppler grid.
+    Full,
+}
+
 /// Image-formation and scoring settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Processing {
@@ -101,6 +110,11 @@ pub struct Processing {
     /// Half-width of the peak search about the expected position, m.
     pub search_azimuth_m: f64,
     pub search_range_m: f64,
+    /// Pixels that backprojection forms.
+    pub bp_region: BpRegion,
+    /// Half-sizes of a backprojection chip about each expected target, m.
+    pub bp_chip_azimuth_m: f64,
+    pub bp_chip_range_m: f64,
 }
 
 /// Receiver noise (MODEL.md §3): complex white Gaussian noise of power `10^(−snr_db/10)` per

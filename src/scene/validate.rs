@@ -235,6 +235,27 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
             "processing.search_range_m",
             pr.search_range_m.unwrap_or(30.0),
         )?,
+        bp_region: match pr.bp_region.as_deref().unwrap_or("chips") {
+            "chips" => BpRegion::Chips,
+            "full" => BpRegion::Full,
+            other => {
+                return Err(SceneError::new(
+                    "processing.bp_region",
+                    format!(
+                        "'{other}' is not a backprojection region: use chips (about each \
+                         target, fast) or full (the whole grid, slow)"
+                    ),
+                ));
+            }
+        },
+        bp_chip_azimuth_m: positive(
+            "processing.bp_chip_azimuth_m",
+            pr.bp_chip_azimuth_m.unwrap_or(40.0),
+        )?,
+        bp_chip_range_m: positive(
+            "processing.bp_chip_range_m",
+            pr.bp_chip_range_m.unwrap_or(20.0),
+        )?,
     };
     let noise = Noise {
         snr_db: match raw.noise.snr_db {
