@@ -6,7 +6,8 @@
 //! 2. echoes along the **true** track ([`crate::echo::synthesize`]), then range compression —
 //!    both shared by every strategy;
 //! 3. per strategy: the estimated track ([`crate::fusion::estimate`]), first-order MoCo on a
-//!    copy of the range spectra, range-Doppler focusing with second-order MoCo, and scoring.
+//!    copy of the range spectra, range-Doppler focusing with second-order MoCo (or, for
+//!    `S/bp`, backprojection along the estimated track with no MoCo), and scoring.
 //!
 //! Focusing sees only the estimated track. The true track reaches it only as the `truth`
 //! strategy's estimate.

@@ -195,7 +195,7 @@ fn paper_scene_bp_along_the_true_track_gives_the_ideal_response() {
              {theory:.2} dB — BP has no two-step MoCo residual",
             q.name,
             q.pslr_azimuth_db.unwrap(),
-            rda.pslr_azimuth_db.map_or(f64::NAN, |p| p),
+            rda.pslr_azimuth_db.unwrap_or(f64::NAN),
         );
         let p = q.pslr_azimuth_db.unwrap();
         assert!(
@@ -341,4 +341,50 @@ fn bp_region_keys_are_validated() {
     }
     let full = scene::load("ideal", &["processing.bp_region=full".into()]).unwrap();
     assert_eq!(full.processing.bp_region, scene::BpRegion::Full);
+}
+
+/// `bp_region = "full"` forms every pixel, block by block, and agrees with `chips` where the
+/// chips are: a narrow swath and a short flight keep the full grid small (2400 × 38 pixels, in
+/// three row blocks; too narrow for a 64-sample quality chip, so only the pixels are compared).
+#[test]
+fn full_region_agrees_with_the_chips() {
+    let set = |region: &str| -> Vec<String> {
+        [
+            "platform.duration_s=4",
+            "swath.near_range_m=9985",
+            "swath.far_range_m=10015",
+            "targets=[{name = \"c\", position_m = [300.0, 8660.254, 0.0]}]",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([format!("processing.bp_region={region}")])
+        .collect()
+    };
+    let chips = run(&scene::load("ideal", &set("chips")).unwrap(), &["truth/bp"]);
+    let full = run(&scene::load("ideal", &set("full")).unwrap(), &["truth/bp"]);
+    let (a, b) = (&chips.strategies[0].slc, &full.strategies[0].slc);
+    assert_eq!(a.grid, b.grid);
+    let peak = a.data.iter().map(|z| z.norm()).fold(0.0f32, f32::max);
+    let (mut worst, mut outside) = (0.0f32, 0usize);
+    for (x, y) in a.data.iter().zip(&b.data) {
+        if x.norm() > 0.0 {
+            worst = worst.max((x - y).norm());
+        } else if y.norm() > 1e-6 * peak {
+            outside += 1;
+        }
+    }
+    eprintln!(
+        "full vs chips: largest difference {:.2e} of the peak inside the chip; {outside} pixels \
+         formed outside it",
+        worst / peak
+    );
+    assert!(
+        worst <= 1e-6 * peak,
+        "full and chips differ by {:.2e} of the peak inside the chip",
+        worst / peak
+    );
+    assert!(
+        outside > 0,
+        "the full region formed no pixel outside the chip"
+    );
 }

@@ -3,7 +3,7 @@
 //! The exact reference focuser of MODEL.md §7: every pixel of the zero-Doppler grid is the
 //! coherent sum, over the pulses whose main lobe sees it, of the range-compressed pulse read
 //! at the pixel's exact two-way delay along the strategy's **estimated** track, times the
-//! conjugate carrier phase (Cumming & Wong §2.6 and the time-domain correlator of §4):
+//! conjugate carrier phase (the time-domain matched filter, slow but exact):
 //!
 //! `I(x_k, r_j) = S(r_j) Σ_p w_p · s_p(2 R_p / c) · exp(+j4π f0 R_p / c)`,
 //! `R_p = |P̂(t_p) − X(x_k, r_j)|`, computed in f64 (MODEL.md §2).
@@ -27,16 +27,17 @@
 //! the default scene) the worst error is `(πν)²/2 = −37.5 dB` (at `a = ½`), the mean gain loss
 //! over offsets `(2πν)²/12`, below 0.03 dB averaged over a uniform band, and the part that
 //! changes from pulse to pulse is under −48 dB and adds incoherently across the aperture:
-//! far below the −39.6 dB azimuth sidelobes that BP must reproduce. A 16-tap sinc on the
-//! original samples would cost twice as much per pixel-pulse for no visible gain.
+//! far below the −39.6 dB azimuth sidelobes that BP must reproduce. The test
+//! `linear_interpolation_on_8x_data_meets_its_error_bound` measures these levels.
 //!
 //! **Weights.** The data already carry the two-way pattern `G(u)`. A pulse contributes if
 //! `|u| ≤ 1`, `u = La sin φ / λ`, `sin φ = (x_pixel − x_apc) / R`: the processed Doppler band
 //! `|f| ≤ 2v/La` of the range-Doppler focuser, pulse `p` mapping to `f = 2 v sin φ / λ`. It is
 //! weighted by `W_a(f / B_a) = W_a(u / 2)`, the azimuth window the RDA applies in Doppler, times
 //! `cos^{3/2} φ`: the RDA's stationary-phase spectrum has the amplitude `1 / sqrt(|dφ/dt|)`
-//! and `df = K_a cos³φ dt`, so a sum over pulses weights the band by an extra `cos^{−3/2} φ`
-//! relative to the RDA's (`1 − 10⁻³` at the band edge: it matters only for exact agreement).
+//! and `df = K_a cos³φ dt`, so an unweighted sum over pulses would weight the band by an extra
+//! `cos^{−3/2} φ` relative to the RDA's; the factor `cos^{3/2} φ` removes it (`1 − 10⁻³` at
+//! the band edge: it matters only for exact agreement).
 //!
 //! **Scale.** The sum over pulses is `PRF` times a slow-time integral; the RDA's azimuth
 //! compression gives, by stationary phase, `sqrt(K_a)` times the same integral, `K_a = 2 v² /
@@ -113,7 +114,7 @@ fn pad_spectrum(row: &[Complex32], padded: &mut [Complex32]) {
 /// Linear interpolation of `data` at fractional index `pos`; zero outside the samples.
 #[inline]
 pub fn interpolate_linear(data: &[Complex32], pos: f64) -> Complex32 {
-    if !(pos >= 0.0) {
+    if pos.is_nan() || pos < 0.0 {
         return Complex32::new(0.0, 0.0);
     }
     let i = pos as usize;
@@ -324,10 +325,10 @@ impl<'a> Projector<'a> {
             x >= x0 - self.half_aperture_m && x <= x1 + self.half_aperture_m
         };
         let n_az = self.spectrum.grid.n_az;
-        let Some(p0) = (0..n_az).find(|p| sees(p)) else {
+        let Some(p0) = (0..n_az).find(sees) else {
             return out;
         };
-        let p1 = (0..n_az).rev().find(|p| sees(p)).unwrap_or(p0) + 1;
+        let p1 = (0..n_az).rev().find(sees).unwrap_or(p0) + 1;
 
         // Fast-time window in the upsampled samples: the nearest and farthest pixel over
         // those pulses, plus two original samples for the interpolation's neighbour.

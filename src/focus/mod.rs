@@ -4,6 +4,8 @@
 //!   strategies;
 //! - [`range_doppler`]: azimuth FFT, SRC, RCMC, second-order MoCo and azimuth compression
 //!   (MODEL.md §7 steps 2–6, Cumming & Wong ch. 6);
+//! - [`backprojection`]: time-domain backprojection along the estimated track, the exact
+//!   reference (MODEL.md §7), on the same grid;
 //! - [`rcmc`]: the windowed-sinc interpolator;
 //! - [`fft`]: planned, parallel row FFTs and cache-blocked transposes.
 //!
