@@ -233,18 +233,20 @@ fn write_products(
     let mut files = BTreeMap::new();
     for s in &result.strategies {
         let mut mine = BTreeMap::new();
-        let slc_name = format!("slc_{}.npy", s.name);
+        // A strategy name may hold '/' (`truth/bp`), which a file name cannot.
+        let stem = s.name.replace('/', "_");
+        let slc_name = format!("slc_{stem}.npy");
         npy::write_complex64(
             &out.join(&slc_name),
             &[s.slc.grid.n_az, s.slc.grid.n_rg],
             &s.slc.data,
         )?;
         mine.insert("slc".to_string(), slc_name);
-        let grid_name = format!("slc_{}.json", s.name);
+        let grid_name = format!("slc_{stem}.json");
         write_slc_json(&out.join(&grid_name), scene, &s.name, &s.slc.grid)?;
         mine.insert("slc_grid".to_string(), grid_name);
         if !args.no_images {
-            let png = format!("{}.png", s.name);
+            let png = format!("{stem}.png");
             image::write_slc_png(&out.join(&png), &s.slc, args.dynamic_range_db)?;
             mine.insert("image".to_string(), png);
         }

@@ -52,7 +52,8 @@
 //! `± bp_chip_azimuth_m × ± bp_chip_range_m` of each expected target and leaves the others
 //! zero; `"full"` forms the whole grid, in blocks of rows so that the upsampled data in memory
 //! stay bounded. The cost is `O(pixels × pulses in the aperture)`: about `2 r λ / (La · v/PRF)`
-//! pulses per pixel (2100 at 10 km for the default scene), some 25 ns each on one core.
+//! pulses per pixel (2100 at 10 km for the default scene), about 70 ns each per core
+//! (measured: 8 s for the seven default chips of `paper.toml` on two cores).
 //!
 //! Assumptions: stop and go; targets on the ground plane `z = 0` (a target above it is imaged
 //! with a small, motion-dependent error); the estimated track's `x` is the along-track
