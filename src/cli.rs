@@ -92,6 +92,10 @@ pub struct RunArgs {
     /// Dynamic range of the dB images.
     #[arg(long, default_value_t = 50.0)]
     pub dynamic_range_db: f64,
+    /// Refuse a run whose memory estimate exceeds this many GB (default: half the available
+    /// memory).
+    #[arg(long, value_name = "GB")]
+    pub max_memory_gb: Option<f64>,
     #[command(flatten)]
     pub common: CommonArgs,
 }
@@ -203,6 +207,10 @@ fn run(args: RunArgs) -> Result<(), Failure> {
             args.dynamic_range_db
         )));
     }
+    scene::validate::require_targets(&scene)?;
+    let (limit_bytes, limit_source) = memory_limit(args.max_memory_gb)?;
+    let estimate = scene::memory::estimate_run(&scene, &scene.strategies);
+    scene::memory::check(&estimate, limit_bytes, &limit_source)?;
     output::ensure_writable_dir(&args.common.out)
         .map_err(|e| Failure::input(format!("--out: {e}: choose a directory you can write to")))?;
 
@@ -327,11 +335,12 @@ fn print_summary(report: &report::Report, out: &Path) {
             .filter(|q| q.status == sarmoco::quality::TargetStatus::Ok)
             .count();
         println!(
-            "  {:14} {}/{} targets focused, entropy {:.3}",
+            "  {:14} {}/{} targets focused, entropy {}",
             s.name,
             ok,
             s.targets.len(),
             s.entropy
+                .map_or_else(|| "—".to_string(), |e| format!("{e:.3}"))
         );
     }
     println!("wrote {}", out.join("report.md").display());
@@ -360,6 +369,12 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
     if args.seeds == 0 {
         return Err(Failure::input("--seeds: 0 runs nothing: use 1 or more"));
     }
+    let (limit_bytes, limit_source) = memory_limit(None)?;
+    scene::memory::check(
+        &scene::memory::estimate_nav(&scene),
+        limit_bytes,
+        &limit_source,
+    )?;
     output::ensure_writable_dir(&args.common.out)
         .map_err(|e| Failure::input(format!("--out: {e}: choose a directory you can write to")))?;
     let out = &args.common.out;
@@ -447,6 +462,20 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
         println!("wrote {}", out.join("navigation.csv").display());
     }
     Ok(())
+}
+
+/// The memory limit in bytes and where it came from.
+fn memory_limit(max_memory_gb: Option<f64>) -> Result<(f64, String), Failure> {
+    match max_memory_gb {
+        Some(gb) if gb.is_finite() && gb > 0.0 => Ok((gb * 1e9, format!("--max-memory-gb {gb}"))),
+        Some(gb) => Err(Failure::input(format!(
+            "--max-memory-gb: {gb} is not a positive number of GB: use e.g. 8"
+        ))),
+        None => Ok((
+            scene::memory::default_limit_bytes(),
+            "half the available memory".to_string(),
+        )),
+    }
 }
 
 fn pipeline_failure(e: pipeline::PipelineError) -> Failure {

@@ -93,6 +93,28 @@ pub fn theory(scene: &Scene) -> Result<Theory, PipelineError> {
         v,
     )
     .map_err(PipelineError::Runtime)
+    .and_then(|t| {
+        // The report prints theory next to every measurement: never a non-finite number.
+        let values = [
+            t.irw_range_m,
+            t.irw_azimuth_m,
+            t.pslr_range_db,
+            t.pslr_azimuth_db,
+            t.islr_range_db,
+            t.islr_azimuth_db,
+            t.mainlobe_width_range_m,
+            t.mainlobe_width_azimuth_m,
+            t.islr_half_extent_range_m,
+            t.islr_half_extent_azimuth_m,
+        ];
+        if values.iter().all(|x| x.is_finite()) {
+            Ok(t)
+        } else {
+            Err(PipelineError::Runtime(format!(
+                "the theoretical response is not finite ({t:?}): the weighting has no main lobe"
+            )))
+        }
+    })
 }
 
 /// Where each target should appear on the zero-Doppler grid.
@@ -195,6 +217,8 @@ pub fn run(
     strategies: &[String],
     progress: &dyn Progress,
 ) -> Result<RunResult, PipelineError> {
+    crate::scene::validate::require_targets(scene)
+        .map_err(|e| PipelineError::Input(e.to_string()))?;
     let parsed: Vec<StrategySpec> = strategies
         .iter()
         .map(|s| s.parse::<StrategySpec>().map_err(PipelineError::Input))

@@ -65,9 +65,36 @@ pub fn write_atomic_with(
 }
 
 /// Creates `dir` if needed and checks that a file can be created in it, before any computing.
+/// Temporaries that a killed run left (`.NAME.partial-PID` of a process that no longer runs)
+/// are removed.
 pub fn ensure_writable_dir(dir: &Path) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(|e| OutputError::new(dir, e))?;
+    remove_stale_partials(dir);
     let probe = dir.join(format!(".sarmoco-write-test-{}", std::process::id()));
     std::fs::write(&probe, b"").map_err(|e| OutputError::new(dir, e))?;
     std::fs::remove_file(&probe).map_err(|e| OutputError::new(dir, e))
+}
+
+/// Removes `.NAME.partial-PID` files whose writer is gone. Where process ids cannot be
+/// checked (no `/proc`), nothing is removed: the names stay clearly temporary.
+fn remove_stale_partials(dir: &Path) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().to_string();
+        let Some(pid) = name
+            .strip_prefix('.')
+            .and_then(|n| n.rsplit_once(".partial-"))
+            .and_then(|(_, pid)| pid.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
 }

@@ -68,20 +68,22 @@ pub struct StrategyReport {
     pub name: String,
     /// RMS navigation error of the strategy's track against the truth at the pulse times.
     pub nav_rms_error_m: NavRmsReport,
-    pub entropy: f64,
-    pub contrast: f64,
+    /// `null` when not finite (an image without energy), never a made-up number.
+    pub entropy: Option<f64>,
+    pub contrast: Option<f64>,
     pub image_grid: ImageGrid,
     pub targets: Vec<TargetQuality>,
     pub files: BTreeMap<String, String>,
 }
 
-/// Per-axis RMS navigation error and the LOS error at the reference range, m.
+/// Per-axis RMS navigation error and the LOS error at the reference range, m; `null` when
+/// not finite.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct NavRmsReport {
-    pub x: f64,
-    pub y: f64,
-    pub z: f64,
-    pub los: f64,
+    pub x: Option<f64>,
+    pub y: Option<f64>,
+    pub z: Option<f64>,
+    pub los: Option<f64>,
 }
 
 pub fn moco_name(m: MocoOrder) -> &'static str {
@@ -161,13 +163,13 @@ pub fn build(
             .map(|s| StrategyReport {
                 name: s.name.clone(),
                 nav_rms_error_m: NavRmsReport {
-                    x: finite_or_zero(s.nav_rms.x),
-                    y: finite_or_zero(s.nav_rms.y),
-                    z: finite_or_zero(s.nav_rms.z),
-                    los: finite_or_zero(s.nav_rms.los),
+                    x: finite(s.nav_rms.x),
+                    y: finite(s.nav_rms.y),
+                    z: finite(s.nav_rms.z),
+                    los: finite(s.nav_rms.los),
                 },
-                entropy: finite_or_zero(s.entropy),
-                contrast: finite_or_zero(s.contrast),
+                entropy: finite(s.entropy),
+                contrast: finite(s.contrast),
                 image_grid: s.slc.grid,
                 targets: s.measurements.iter().map(|m| m.quality.clone()).collect(),
                 files: files.get(&s.name).cloned().unwrap_or_default(),
@@ -177,8 +179,10 @@ pub fn build(
     }
 }
 
-fn finite_or_zero(v: f64) -> f64 {
-    if v.is_finite() { v } else { 0.0 }
+/// A measured number, or `None` (`null` in JSON, "—" in Markdown) when it is not finite: a
+/// report never holds NaN or infinity, and never a made-up zero in their place.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
 }
 
 pub fn write_json(path: &Path, report: &Report) -> Result<(), OutputError> {
@@ -251,9 +255,15 @@ pub fn markdown(report: &Report) -> String {
         let n = &st.nav_rms_error_m;
         let _ = writeln!(
             md,
-            "## Strategy `{}`\n\nentropy {:.4}, contrast {:.3}; navigation RMS error x {:.3} m, \
-             y {:.3} m, z {:.3} m, LOS at the reference range {:.3} m\n",
-            st.name, st.entropy, st.contrast, n.x, n.y, n.z, n.los
+            "## Strategy `{}`\n\nentropy {}, contrast {}; navigation RMS error x {} m, \
+             y {} m, z {} m, LOS at the reference range {} m\n",
+            st.name,
+            fmt_opt(st.entropy, 4),
+            fmt_opt(st.contrast, 3),
+            fmt_opt(n.x, 3),
+            fmt_opt(n.y, 3),
+            fmt_opt(n.z, 3),
+            fmt_opt(n.los, 3)
         );
         let _ = writeln!(
             md,

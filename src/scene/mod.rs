@@ -10,6 +10,7 @@
 //!
 //! Every error names the key and says how to fix it. Nothing after validation re-checks input.
 
+pub mod memory;
 pub mod raw;
 mod types;
 pub mod validate;
@@ -117,7 +118,7 @@ impl Scene {
         let tp = self.radar.pulse_len_s;
         let tau0 = 2.0 * self.swath.near_range_m / C_MPS - 0.5 * tp;
         let tau1 = 2.0 * self.swath.far_range_m / C_MPS + 0.5 * tp;
-        let needed = ((tau1 - tau0) * fs).ceil() as usize + 1;
+        let needed = (((tau1 - tau0) * fs).ceil() as usize).saturating_add(1);
         DataGrid {
             n_az: self.n_pulses(),
             n_rg: next_smooth(needed),
@@ -154,21 +155,32 @@ impl Scene {
     }
 }
 
-/// Smallest `n' ≥ n` whose only prime factors are 2, 3 and 5.
+/// Smallest `n' ≥ n` whose only prime factors are 2, 3 and 5. Enumerates `5^c 3^b 2^a`
+/// directly (O(log³ n)), so it never counts up through a long gap between smooth numbers;
+/// saturates at `usize::MAX`.
 pub fn next_smooth(n: usize) -> usize {
-    let mut m = n.max(1);
+    let n = n.max(1) as u128;
+    let mut best = u128::MAX;
+    let mut p5: u128 = 1;
     loop {
-        let mut r = m;
-        for p in [2, 3, 5] {
-            while r % p == 0 {
-                r /= p;
+        let mut p35 = p5;
+        loop {
+            let mut m = p35;
+            while m < n {
+                m *= 2;
             }
+            best = best.min(m);
+            if p35 >= n {
+                break;
+            }
+            p35 *= 3;
         }
-        if r == 1 {
-            return m;
+        if p5 >= n {
+            break;
         }
-        m += 1;
+        p5 *= 5;
     }
+    best.min(usize::MAX as u128) as usize
 }
 
 /// Finds a scene's text: a built-in name, or else a file path.
@@ -198,45 +210,182 @@ pub fn load(name_or_path: &str, overrides: &[String]) -> Result<Scene, SceneErro
     from_str(&text, overrides)
 }
 
-/// Parses, overrides and validates scene text.
+/// Parses, overrides and validates scene text. An error caused by a `--set` override says so.
 pub fn from_str(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+    parse_and_validate(text, overrides).map_err(|e| mark_override(e, overrides))
+}
+
+fn parse_and_validate(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
     let mut tree: toml::Table = toml::from_str(text).map_err(|e| {
+        let at = e
+            .span()
+            .map(|s| {
+                let line = text[..s.start.min(text.len())].matches('\n').count() + 1;
+                format!(" (line {line})")
+            })
+            .unwrap_or_default();
         SceneError::new(
             "scene file",
-            format!("is not valid TOML: {}", e.message().trim()),
+            format!(
+                "is not valid TOML{at}: {}",
+                e.message().trim().replace('\n', " ")
+            ),
         )
     })?;
     for o in overrides {
         apply_override(&mut tree, o)?;
     }
-    let raw = to_raw(tree, overrides)?;
+    let raw = to_raw(tree)?;
     validate(raw)
 }
 
-fn to_raw(tree: toml::Table, overrides: &[String]) -> Result<raw::RawScene, SceneError> {
+/// `targets[0].amplitude` → `targets.0.amplitude`: the `--set` spelling of a key.
+fn dotted(key: &str) -> String {
+    key.replace('[', ".").replace(']', "")
+}
+
+/// Appends "(from --set K=V)" to an error whose key an override set (or lies under one).
+fn mark_override(mut e: SceneError, overrides: &[String]) -> SceneError {
+    let key = dotted(&e.key);
+    let hit = overrides.iter().rev().find(|o| {
+        let Some((k, _)) = o.split_once('=') else {
+            return false;
+        };
+        let k = dotted(k.trim());
+        !k.is_empty()
+            && (k == key || key.starts_with(&format!("{k}.")) || k.starts_with(&format!("{key}.")))
+    });
+    if let Some(o) = hit {
+        e.message = format!("{} (from --set {})", e.message, o.trim());
+    }
+    e
+}
+
+/// Edit (Levenshtein) distance between two keys, for "did you mean".
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diag = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let next = (row[j + 1] + 1)
+                .min(row[j] + 1)
+                .min(diag + usize::from(ca != *cb));
+            diag = row[j + 1];
+            row[j + 1] = next;
+        }
+    }
+    row[b.len()]
+}
+
+/// The closest of `candidates` to `word`, if it is close enough to be a likely typo: within
+/// a third of the word's length (at least 1, at most 3 edits), or `word` contains it.
+pub fn closest_key<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
+    let limit = (word.chars().count() / 3).clamp(1, 3);
+    candidates
+        .iter()
+        .map(|c| (edit_distance(word, c), *c))
+        .filter(|(d, c)| *d <= limit || (c.len() >= 4 && word.contains(c)))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+/// serde prints a float in full (`1e300` as 301 digits); backticked numbers longer than 16
+/// characters are shortened to exponent form.
+fn short_numbers(text: &str) -> String {
+    text.split('`')
+        .enumerate()
+        .map(|(i, part)| match part.parse::<f64>() {
+            Ok(v) if i % 2 == 1 && part.len() > 16 => format!("{v:e}"),
+            _ => part.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("`")
+}
+
+/// The backticked names in serde's "unknown field `x`, expected one of `a`, `b`" text.
+fn backticked(text: &str) -> Vec<&str> {
+    text.split('`').skip(1).step_by(2).collect()
+}
+
+fn to_raw(tree: toml::Table) -> Result<raw::RawScene, SceneError> {
     let value = toml::Value::Table(tree);
     serde_path_to_error::deserialize::<_, raw::RawScene>(value).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner().to_string();
-        let inner = inner.trim();
-        let key = if path == "." {
+        let mut inner = inner.trim().replace('\n', " ");
+        // toml appends " in `a.b`"; the key is named in front already.
+        if let Some(i) = inner.rfind(" in `").filter(|_| inner.ends_with('`')) {
+            inner.truncate(i);
+        }
+        let parent = if path == "." { String::new() } else { path };
+        let join = |field: &str| {
+            if parent.is_empty() {
+                field.to_string()
+            } else {
+                format!("{parent}.{field}")
+            }
+        };
+        if let Some(rest) = inner.strip_prefix("unknown field ") {
+            // serde_path_to_error's path already ends in the unknown key.
+            let names = backticked(rest);
+            let (word, valid) = names.split_first().map_or(("", &[][..]), |(w, v)| (*w, v));
+            let key = if parent.is_empty() || parent.ends_with(word) {
+                if parent.is_empty() {
+                    word.to_string()
+                } else {
+                    parent.clone()
+                }
+            } else {
+                join(word)
+            };
+            let section = key.rsplit_once('.').map(|(s, _)| s).unwrap_or("");
+            let valid_text = if valid.is_empty() {
+                "none".to_string()
+            } else {
+                valid.join(", ")
+            };
+            let hint = match closest_key(word, valid) {
+                Some(c) => format!(
+                    "did you mean {}? ",
+                    if section.is_empty() {
+                        c.to_string()
+                    } else {
+                        format!("{section}.{c}")
+                    }
+                ),
+                None => String::new(),
+            };
+            let place = if section.is_empty() {
+                "at the top level".to_string()
+            } else {
+                format!("in {section}")
+            };
+            return SceneError::new(
+                key,
+                format!("unknown key: {hint}the keys {place} are {valid_text}"),
+            );
+        }
+        if let Some(rest) = inner.strip_prefix("missing field ") {
+            let field = backticked(rest)
+                .first()
+                .copied()
+                .unwrap_or(rest)
+                .to_string();
+            return SceneError::new(
+                join(&field),
+                "is required and missing: add it (README.md, \"Scene reference\")",
+            );
+        }
+        let key = if parent.is_empty() {
             "scene".to_string()
         } else {
-            path
+            parent
         };
-        let from_set = overrides
-            .iter()
-            .any(|o| o.split('=').next().map(str::trim) == Some(key.as_str()));
-        let message = if let Some(rest) = inner.strip_prefix("unknown field ") {
-            format!(
-                "unknown key {}{}",
-                rest.replace("expected one of", "; the keys here are"),
-                if from_set { " (from --set)" } else { "" }
-            )
-        } else if let Some(rest) = inner.strip_prefix("missing field ") {
-            format!("the required key {rest} is missing: add it")
-        } else {
-            format!("{inner}{}", if from_set { " (from --set)" } else { "" })
+        let message = match inner.strip_prefix("invalid type: ") {
+            Some(rest) => format!("has the wrong type: {}", short_numbers(rest)),
+            None => short_numbers(&inner),
         };
         SceneError::new(key, message)
     })

@@ -11,13 +11,23 @@ use crate::window::Window;
 /// Names of the strategies this build knows (MODEL.md §5).
 pub const KNOWN_STRATEGIES: &[&str] = &["none", "imu", "geostar", "imu+geostar", "truth"];
 
+/// A number as a message shows it: exponent form when plain digits would run long.
+pub fn num(v: f64) -> String {
+    let a = v.abs();
+    if v.is_finite() && a != 0.0 && !(1e-4..1e15).contains(&a) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn finite(key: &str, v: f64) -> Result<f64, SceneError> {
     if v.is_finite() {
         Ok(v)
     } else {
         Err(SceneError::new(
             key,
-            format!("is {v}: give a finite number"),
+            format!("is {}: give a finite number", num(v)),
         ))
     }
 }
@@ -29,7 +39,7 @@ fn positive(key: &str, v: f64) -> Result<f64, SceneError> {
     } else {
         Err(SceneError::new(
             key,
-            format!("is {v}: it must be greater than zero"),
+            format!("is {}: it must be greater than zero", num(v)),
         ))
     }
 }
@@ -41,7 +51,7 @@ fn non_negative(key: &str, v: f64) -> Result<f64, SceneError> {
     } else {
         Err(SceneError::new(
             key,
-            format!("is {v}: it must not be negative"),
+            format!("is {}: it must not be negative", num(v)),
         ))
     }
 }
@@ -247,15 +257,38 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
     let nav = validate_nav(&raw)?;
     let fusion_degree = int_in("fusion.degree", raw.fusion.degree.unwrap_or(2), 0, 6)?;
     if let Some(nav) = &nav {
-        let epochs = (platform.duration_s * nav.geostar.rate_hz).floor() as usize + 1;
-        if epochs <= fusion_degree {
-            return Err(SceneError::new(
-                "fusion.degree",
-                format!(
-                    "{fusion_degree} needs more than {fusion_degree} GEOSTAR epochs, but the \
-                     flight has {epochs}: lower fusion.degree or raise geostar.rate_hz"
-                ),
-            ));
+        let d = platform.duration_s;
+        for (key, rate_hz) in [
+            ("imu.rate_hz", nav.imu.rate_hz),
+            ("geostar.rate_hz", nav.geostar.rate_hz),
+            ("altimeter.rate_hz", nav.altimeter.rate_hz),
+        ] {
+            let n = crate::trajectory::sample_count(d, rate_hz);
+            if n < 2 {
+                return Err(SceneError::new(
+                    key,
+                    format!(
+                        "{rate_hz} Hz gives {n} sample over the {d} s flight: raise it so the \
+                         sensor measures at least twice"
+                    ),
+                ));
+            }
+        }
+        for (sensor, key, rate_hz) in [
+            ("GEOSTAR", "geostar.rate_hz", nav.geostar.rate_hz),
+            ("altimeter", "altimeter.rate_hz", nav.altimeter.rate_hz),
+        ] {
+            let epochs = crate::trajectory::sample_count(d, rate_hz);
+            if epochs <= fusion_degree {
+                return Err(SceneError::new(
+                    "fusion.degree",
+                    format!(
+                        "{fusion_degree} needs at least {} {sensor} epochs, but the flight has \
+                         {epochs}: lower fusion.degree or raise {key}",
+                        fusion_degree + 1
+                    ),
+                ));
+            }
         }
     }
 
@@ -283,6 +316,19 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
     };
     scene.targets = validate_targets(&scene, &raw.targets)?;
     Ok(scene)
+}
+
+/// Imaging needs targets: `sarmoco run` and [`crate::pipeline::run`] call this; `sarmoco nav`
+/// does not, since navigation alone images nothing.
+pub fn require_targets(scene: &Scene) -> Result<(), SceneError> {
+    if scene.targets.is_empty() {
+        return Err(SceneError::new(
+            "targets",
+            "the scene has no [[targets]]: add at least one point target to image \
+             (or run `sarmoco nav` for navigation alone)",
+        ));
+    }
+    Ok(())
 }
 
 /// Checks a strategy list against the strategy grammar (`NAV[+pga][/bp]`, see
@@ -470,12 +516,6 @@ fn validate_nav(raw: &RawScene) -> Result<Option<NavSensors>, SceneError> {
 }
 
 fn validate_targets(scene: &Scene, raw: &[RawTarget]) -> Result<Vec<Target>, SceneError> {
-    if raw.is_empty() {
-        return Err(SceneError::new(
-            "targets",
-            "the scene has no [[targets]]: add at least one point target to image",
-        ));
-    }
     let track_end_m = scene.platform.speed_mps * (scene.n_pulses() - 1) as f64 / scene.radar.prf_hz;
     let mut out: Vec<Target> = Vec::with_capacity(raw.len());
     for (i, t) in raw.iter().enumerate() {
@@ -511,9 +551,11 @@ fn validate_targets(scene: &Scene, raw: &[RawTarget]) -> Result<Vec<Target>, Sce
             return Err(SceneError::new(
                 format!("{key}.position_m"),
                 format!(
-                    "target '{name}' is at slant range {r:.1} m, outside the swath \
+                    "target '{name}' is at slant range {} m, outside the swath \
                      [{}, {}] m: move it or widen swath.near_range_m/far_range_m",
-                    scene.swath.near_range_m, scene.swath.far_range_m
+                    num((r * 10.0).round() / 10.0),
+                    num(scene.swath.near_range_m),
+                    num(scene.swath.far_range_m)
                 ),
             ));
         }
