@@ -24,7 +24,7 @@
 //! the FFT plans and the theory's 131 072-point FFT.
 //!
 //! On the paper scene (18 000 × 1 440 raw samples, 5 strategies, 7 targets, 2 threads) it
-//! gives 1.07 GB; `/usr/bin/time -v sarmoco run paper --no-images` measured a peak resident
+//! gives 1.06 GB; `/usr/bin/time -v sarmoco run paper --no-images` measured a peak resident
 //! size of 1.11 GB (1 080 844 kB).
 
 use super::{Focuser, Scene, SceneError};
