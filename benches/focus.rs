@@ -17,22 +17,13 @@ use sarmoco::focus::{range_compression, range_doppler};
 use sarmoco::moco::{self, MocoGeometry};
 use sarmoco::pipeline;
 use sarmoco::scene::{self, Scene};
-use sarmoco::trajectory::{self, TrueTrajectory};
 use std::hint::black_box;
 
 fn true_track(scene: &Scene) -> Vec<[f64; 3]> {
-    let grid = scene.data_grid();
-    let t = trajectory::pulse_times_s(grid.n_az, grid.prf_hz);
-    TrueTrajectory::new(
-        &scene.motion,
-        scene.platform.speed_mps,
-        scene.platform.altitude_m,
-        scene.platform.duration_s,
-        scene.seed,
-    )
-    .unwrap()
-    .sample(&t)
-    .position_m
+    pipeline::true_motion(scene)
+        .expect("trajectory")
+        .2
+        .position_m
 }
 
 /// Target·pulse·samples that the echo synthesis visits: every target in its main lobe, over

@@ -637,7 +637,7 @@ pub fn nav_rms(
 mod tests {
     use super::*;
     use crate::sensors::{AltimeterConfig, GeostarConfig, ImuConfig, RandomKind, simulate};
-    use crate::trajectory::{MotionModel, Sinusoid, pulse_times_s};
+    use crate::trajectory::pulse_times_s;
     use rayon::prelude::*;
     use std::sync::OnceLock;
 
@@ -656,21 +656,7 @@ mod tests {
     const N_SEEDS: u64 = 1000;
 
     fn seed_truth() -> TrueTrajectory {
-        let model = MotionModel {
-            cross_track: vec![
-                Sinusoid {
-                    amplitude_m: 3.0,
-                    frequency_hz: 0.1,
-                    phase_rad: 0.0,
-                },
-                Sinusoid {
-                    amplitude_m: 2.0,
-                    frequency_hz: 0.4,
-                    phase_rad: 0.0,
-                },
-            ],
-            ..MotionModel::default()
-        };
+        let model = crate::trajectory::seed_model();
         TrueTrajectory::new(&model, SPEED_MPS, ALTITUDE_M, DURATION_S, 0).unwrap()
     }
 

@@ -250,17 +250,7 @@ pub fn run(
 
     progress.stage(1, total, "echo");
     let t = Instant::now();
-    let grid = scene.data_grid();
-    let pulse_t_s = trajectory::pulse_times_s(grid.n_az, grid.prf_hz);
-    let truth = TrueTrajectory::new(
-        &scene.motion,
-        scene.platform.speed_mps,
-        scene.platform.altitude_m,
-        scene.platform.duration_s,
-        scene.seed,
-    )
-    .map_err(|e| PipelineError::Runtime(e.to_string()))?;
-    let true_track = truth.sample(&pulse_t_s);
+    let (truth, pulse_t_s, true_track) = true_motion(scene)?;
     let mut raw = echo::synthesize(scene, &true_track.position_m);
     if let Some(snr_db) = scene.noise.snr_db {
         echo::add_noise(&mut raw, snr_db, scene.seed);
@@ -370,8 +360,9 @@ pub struct Navigation {
     pub estimates: Vec<(Strategy, EstimatedTrack, NavRms)>,
 }
 
-/// Runs the navigation stages for `strategies` with the scene's seed; no echoes.
-pub fn navigate(scene: &Scene, strategies: &[Strategy]) -> Result<Navigation, PipelineError> {
+/// The true trajectory, the pulse times and the true APC at each pulse: what the echo is
+/// synthesised along, and what every estimate is scored against.
+pub fn true_motion(scene: &Scene) -> Result<(TrueTrajectory, Vec<f64>, Track), PipelineError> {
     let grid = scene.data_grid();
     let pulse_t_s = trajectory::pulse_times_s(grid.n_az, grid.prf_hz);
     let truth = TrueTrajectory::new(
@@ -383,6 +374,12 @@ pub fn navigate(scene: &Scene, strategies: &[Strategy]) -> Result<Navigation, Pi
     )
     .map_err(|e| PipelineError::Runtime(e.to_string()))?;
     let true_track = truth.sample(&pulse_t_s);
+    Ok((truth, pulse_t_s, true_track))
+}
+
+/// Runs the navigation stages for `strategies` with the scene's seed; no echoes.
+pub fn navigate(scene: &Scene, strategies: &[Strategy]) -> Result<Navigation, PipelineError> {
+    let (truth, pulse_t_s, true_track) = true_motion(scene)?;
     let nav = simulate_nav(scene, &truth).map_err(|e| PipelineError::Input(e.to_string()))?;
     let mut estimates = Vec::with_capacity(strategies.len());
     for &s in strategies {

@@ -691,28 +691,32 @@ impl TrueTrajectory {
     }
 }
 
+/// The seed paper's true cross-track motion `3 sin(0.2πt) + 2 sin(0.8πt)` m (MODEL.md §1),
+/// shared by the unit tests of the navigation stages.
+#[cfg(test)]
+pub(crate) fn seed_model() -> MotionModel {
+    MotionModel {
+        cross_track: vec![
+            Sinusoid {
+                amplitude_m: 3.0,
+                frequency_hz: 0.1,
+                phase_rad: 0.0,
+            },
+            Sinusoid {
+                amplitude_m: 2.0,
+                frequency_hz: 0.4,
+                phase_rad: 0.0,
+            },
+        ],
+        ..MotionModel::default()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// The seed paper's true cross-track motion `3 sin(0.2πt) + 2 sin(0.8πt)` m (MODEL.md §1).
-    fn seed_model() -> MotionModel {
-        MotionModel {
-            cross_track: vec![
-                Sinusoid {
-                    amplitude_m: 3.0,
-                    frequency_hz: 0.1,
-                    phase_rad: 0.0,
-                },
-                Sinusoid {
-                    amplitude_m: 2.0,
-                    frequency_hz: 0.4,
-                    phase_rad: 0.0,
-                },
-            ],
-            ..MotionModel::default()
-        }
-    }
+    use super::seed_model;
 
     #[test]
     fn spline_reproduces_cubics_exactly() {

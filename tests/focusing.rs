@@ -10,25 +10,16 @@ use sarmoco::focus::range_compression;
 use sarmoco::pipeline::{self, RunResult, Silent};
 use sarmoco::quality::{self, TargetStatus};
 use sarmoco::scene::{self, C_MPS, Scene};
-use sarmoco::trajectory::{self, TrueTrajectory};
 
 fn run(scene: &Scene) -> RunResult {
     pipeline::run(scene, &["truth".to_string()], &Silent).expect("the ideal scene runs")
 }
 
 fn true_track(scene: &Scene) -> Vec<[f64; 3]> {
-    let grid = scene.data_grid();
-    let t = trajectory::pulse_times_s(grid.n_az, grid.prf_hz);
-    TrueTrajectory::new(
-        &scene.motion,
-        scene.platform.speed_mps,
-        scene.platform.altitude_m,
-        scene.platform.duration_s,
-        scene.seed,
-    )
-    .expect("trajectory")
-    .sample(&t)
-    .position_m
+    pipeline::true_motion(scene)
+        .expect("trajectory")
+        .2
+        .position_m
 }
 
 /// Upsamples one compressed pulse by `factor` from its range spectrum, inserting the zeros at

@@ -446,25 +446,11 @@ mod tests {
     use super::*;
     use crate::fusion::{FusionConfig, SensorModel, Strategy, estimate};
     use crate::sensors::{AltimeterConfig, GeostarConfig, ImuConfig, RandomKind, simulate};
-    use crate::trajectory::{MotionModel, Sinusoid, TrueTrajectory, pulse_times_s};
+    use crate::trajectory::{TrueTrajectory, pulse_times_s};
 
     /// The seed scenario's figure, rendered where a reader can look at it.
     fn seed_plot() -> NavigationPlot {
-        let model = MotionModel {
-            cross_track: vec![
-                Sinusoid {
-                    amplitude_m: 3.0,
-                    frequency_hz: 0.1,
-                    phase_rad: 0.0,
-                },
-                Sinusoid {
-                    amplitude_m: 2.0,
-                    frequency_hz: 0.4,
-                    phase_rad: 0.0,
-                },
-            ],
-            ..MotionModel::default()
-        };
+        let model = crate::trajectory::seed_model();
         let truth = TrueTrajectory::new(&model, 150.0, 5000.0, 30.0, 0).unwrap();
         let imu = ImuConfig {
             rate_hz: 50.0,
