@@ -284,14 +284,8 @@ pub fn run(
         let t = Instant::now();
         let estimate = estimate(spec.navigation, scene, nav.as_ref(), &truth, &pulse_t_s)
             .map_err(|e| PipelineError::Input(format!("strategy {name}: {e}")))?;
-        let nav_rms = fusion::nav_rms(
-            &estimate.track,
-            &true_track,
-            scene.swath.reference_range_m(),
-            scene.platform.speed_mps,
-            scene.platform.altitude_m,
-        )
-        .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
+        let nav_rms = navigation_error(scene, &estimate, &true_track)
+            .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
         add_time("navigation", t);
         let slc = match spec.focuser {
             Focuser::RangeDoppler => {
@@ -360,6 +354,21 @@ pub struct Navigation {
     pub estimates: Vec<(Strategy, EstimatedTrack, NavRms)>,
 }
 
+/// RMS error of an estimate against the true track, with the LOS at the reference range.
+fn navigation_error(
+    scene: &Scene,
+    estimate: &EstimatedTrack,
+    true_track: &Track,
+) -> Result<NavRms, fusion::FusionError> {
+    fusion::nav_rms(
+        &estimate.track,
+        true_track,
+        scene.swath.reference_range_m(),
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+    )
+}
+
 /// The true trajectory, the pulse times and the true APC at each pulse: what the echo is
 /// synthesised along, and what every estimate is scored against.
 pub fn true_motion(scene: &Scene) -> Result<(TrueTrajectory, Vec<f64>, Track), PipelineError> {
@@ -385,14 +394,8 @@ pub fn navigate(scene: &Scene, strategies: &[Strategy]) -> Result<Navigation, Pi
     for &s in strategies {
         let e = estimate(s, scene, nav.as_ref(), &truth, &pulse_t_s)
             .map_err(|e| PipelineError::Input(format!("strategy {s}: {e}")))?;
-        let rms = fusion::nav_rms(
-            &e.track,
-            &true_track,
-            scene.swath.reference_range_m(),
-            scene.platform.speed_mps,
-            scene.platform.altitude_m,
-        )
-        .map_err(|e| PipelineError::Runtime(e.to_string()))?;
+        let rms = navigation_error(scene, &e, &true_track)
+            .map_err(|e| PipelineError::Runtime(format!("strategy {s}: {e}")))?;
         estimates.push((s, e, rms));
     }
     Ok(Navigation {

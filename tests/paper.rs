@@ -9,7 +9,7 @@ use sarmoco::moco;
 use sarmoco::pipeline::{self, RunResult, Silent};
 use sarmoco::quality::{self, TargetStatus};
 use sarmoco::scene::{self, Scene};
-use sarmoco::trajectory::{TrueTrajectory, nominal_position_m};
+use sarmoco::trajectory::nominal_position_m;
 
 fn strategies(list: &[&str]) -> Vec<String> {
     list.iter().map(|s| s.to_string()).collect()
@@ -32,14 +32,7 @@ fn predicted_azimuth_cut(
     i: usize,
     moco_range_m: &dyn Fn(f64) -> f64,
 ) -> quality::CutMetrics {
-    let truth = TrueTrajectory::new(
-        &scene.motion,
-        scene.platform.speed_mps,
-        scene.platform.altitude_m,
-        scene.platform.duration_s,
-        scene.seed,
-    )
-    .unwrap();
+    let (truth, _, _) = pipeline::true_motion(scene).unwrap();
     let t = &scene.targets[i];
     let r0 = scene.closest_range_m(t);
     let v = scene.platform.speed_mps;

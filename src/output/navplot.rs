@@ -20,9 +20,8 @@
 use crate::trajectory::Track;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
-use std::fs;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Once;
 
 pub(crate) const FONT_NAME: &str = "DejaVu Sans";
@@ -128,46 +127,19 @@ impl NavigationPlot {
     }
 }
 
-/// A sibling temporary path, so the final rename stays on one file system.
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "output".into());
-    path.with_file_name(format!(".{name}.tmp{}", std::process::id()))
-}
-
-/// Runs `write` on a temporary sibling of `path`, then renames it into place.
-fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&Path) -> Result<(), String>,
-) -> Result<(), String> {
-    let tmp = temp_path(path);
-    let result = write(&tmp).and_then(|()| {
-        fs::rename(&tmp, path).map_err(|e| format!("renaming into {}: {e}", path.display()))
-    });
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-    }
-    result
-}
-
 /// Writes the deviations as CSV, one row per time (header in the module's brief).
 pub fn write_navigation_csv(path: &Path, data: &NavigationPlot) -> Result<(), String> {
     data.check()?;
-    write_atomically(path, |tmp| {
-        let file = fs::File::create(tmp).map_err(|e| format!("creating {}: {e}", tmp.display()))?;
-        let mut w = std::io::BufWriter::new(file);
-        let io = |e: std::io::Error| format!("writing {}: {e}", path.display());
+    // The shared writer streams to `.NAME.partial-PID`, renames, and cleans stale partials.
+    super::write_atomic_with(path, |w| {
         writeln!(
             w,
             "t_s,truth_dx_m,truth_dy_m,truth_dz_m,imu_dx_m,imu_dy_m,imu_dz_m,\
              geostar_dx_m,geostar_dy_m,geostar_dz_m,fused_dx_m,fused_dy_m,fused_dz_m,\
              rts_dx_m,rts_dy_m,rts_dz_m,rts_sigma_x_m,rts_sigma_y_m,rts_sigma_z_m"
-        )
-        .map_err(io)?;
+        )?;
         for i in 0..data.t_s.len() {
-            write!(w, "{}", data.t_s[i]).map_err(io)?;
+            write!(w, "{}", data.t_s[i])?;
             for series in [
                 &data.truth_m,
                 &data.imu_m,
@@ -177,14 +149,14 @@ pub fn write_navigation_csv(path: &Path, data: &NavigationPlot) -> Result<(), St
                 &data.rts_sigma_m,
             ] {
                 for axis in series {
-                    write!(w, ",{}", axis[i]).map_err(io)?;
+                    write!(w, ",{}", axis[i])?;
                 }
             }
-            writeln!(w).map_err(io)?;
+            writeln!(w)?;
         }
-        w.flush().map_err(io)?;
-        w.get_ref().sync_all().map_err(io)
+        Ok(())
     })
+    .map_err(|e| e.to_string())
 }
 
 pub(crate) fn register_font() -> Result<(), String> {
@@ -434,11 +406,14 @@ pub fn write_navigation_png(path: &Path, data: &NavigationPlot) -> Result<(), St
     }
     let image = image::RgbImage::from_raw(w, h, buffer)
         .ok_or_else(|| "navigation plot: pixel buffer has the wrong size".to_string())?;
-    write_atomically(path, |tmp| {
-        image
-            .save_with_format(tmp, image::ImageFormat::Png)
-            .map_err(|e| format!("writing {}: {e}", path.display()))
-    })
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| format!("encoding {}: {e}", path.display()))?;
+    super::write_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]
@@ -447,6 +422,7 @@ mod tests {
     use crate::fusion::{FusionConfig, SensorModel, Strategy, estimate};
     use crate::sensors::{AltimeterConfig, GeostarConfig, ImuConfig, RandomKind, simulate};
     use crate::trajectory::{TrueTrajectory, pulse_times_s};
+    use std::fs;
 
     /// The seed scenario's figure, rendered where a reader can look at it.
     fn seed_plot() -> NavigationPlot {
@@ -519,7 +495,7 @@ mod tests {
         let leftovers: Vec<_> = fs::read_dir(&dir)
             .unwrap()
             .filter_map(|e| e.ok())
-            .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+            .filter(|e| e.file_name().to_string_lossy().contains(".partial-"))
             .collect();
         assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
     }
