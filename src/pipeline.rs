@@ -13,7 +13,8 @@
 //! strategy's estimate.
 
 use crate::autofocus::{self, AutofocusReport};
-use crate::echo;
+use crate::echo::{self, RawEcho};
+use crate::focus::range_compression::RangeSpectrum;
 use crate::focus::{Slc, backprojection, range_compression, range_doppler};
 use crate::fusion::{self, EstimatedTrack, NavRms, Strategy};
 use crate::moco::{self, MocoGeometry};
@@ -22,6 +23,7 @@ use crate::scene::{Focuser, MocoOrder, Scene};
 use crate::sensors::{self, NavLog};
 use crate::strategy::StrategySpec;
 use crate::trajectory::{self, Track, TrueTrajectory};
+use crate::window::Window;
 use num_complex::Complex;
 use rayon::prelude::*;
 use rustfft::FftPlanner;
@@ -71,25 +73,56 @@ impl Progress for Silent {
     fn stage(&self, _: usize, _: usize, _: &str) {}
 }
 
+/// What the theoretical point-target response depends on (MODEL.md §8): the spectral
+/// weighting in range and azimuth, and the speed that turns Doppler into metres. A scene gives
+/// all of it ([`ResponseModel::of`]); an outside image gives it in its `slc.json`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResponseModel {
+    pub bandwidth_hz: f64,
+    pub azimuth_band_hz: f64,
+    pub speed_mps: f64,
+    /// The antenna length of the two-way pattern `sinc²(La f_η / (2v))` over the azimuth
+    /// band; `None` for an image whose azimuth spectrum is the window alone.
+    pub antenna_length_m: Option<f64>,
+    pub range_window: Window,
+    pub azimuth_window: Window,
+}
+
+impl ResponseModel {
+    pub fn of(scene: &Scene) -> Self {
+        Self {
+            bandwidth_hz: scene.radar.bandwidth_hz,
+            azimuth_band_hz: scene.azimuth_band_hz(),
+            speed_mps: scene.platform.speed_mps,
+            antenna_length_m: Some(scene.radar.antenna_length_m),
+            range_window: scene.processing.range_window.clone(),
+            azimuth_window: scene.processing.azimuth_window.clone(),
+        }
+    }
+}
+
 /// The theoretical point-target response from the actual spectral weighting (MODEL.md §8):
 /// in range, the range window over `B`; in azimuth, the azimuth window times the two-way
 /// pattern `sinc²(u)`, `u = La f_η / (2v)`, over the processed band `4v/La`.
 pub fn theory(scene: &Scene) -> Result<Theory, PipelineError> {
-    let b = scene.radar.bandwidth_hz;
-    let ba = scene.azimuth_band_hz();
-    let v = scene.platform.speed_mps;
-    let la = scene.radar.antenna_length_m;
-    let rw = &scene.processing.range_window;
-    let aw = &scene.processing.azimuth_window;
+    theory_of(&ResponseModel::of(scene))
+}
+
+/// [`theory`] for any [`ResponseModel`].
+pub fn theory_of(model: &ResponseModel) -> Result<Theory, PipelineError> {
+    let b = model.bandwidth_hz;
+    let ba = model.azimuth_band_hz;
+    let v = model.speed_mps;
+    let rw = &model.range_window;
+    let aw = &model.azimuth_window;
+    let pattern = |f: f64| match model.antenna_length_m {
+        Some(la) => echo::sinc(la * f / (2.0 * v)).powi(2),
+        None => 1.0,
+    };
     Theory::from_weights(
         &|f: f64| Complex::new(rw.weight(f / b), 0.0),
         b,
-        &|f: f64| {
-            Complex::new(
-                aw.weight(f / ba) * echo::sinc(la * f / (2.0 * v)).powi(2),
-                0.0,
-            )
-        },
+        &|f: f64| Complex::new(aw.weight(f / ba) * pattern(f), 0.0),
         ba,
         v,
     )
@@ -226,7 +259,94 @@ pub fn estimate(
     }
 }
 
-/// Runs the scene for `strategies` (names as in MODEL.md §5).
+/// The raw stage: echoes along the true APC positions, plus receiver noise when the scene
+/// asks for it (MODEL.md §3). This is what `sarmoco simulate` writes as `raw.npy`.
+pub fn synthesize_raw(scene: &Scene, true_track: &Track) -> RawEcho {
+    let mut raw = echo::synthesize(scene, &true_track.position_m);
+    if let Some(snr_db) = scene.noise.snr_db {
+        echo::add_noise(&mut raw, snr_db, scene.seed);
+    }
+    raw
+}
+
+/// Range compression of raw data with the scene's window and filter (MODEL.md §7).
+pub fn compress(scene: &Scene, raw: &RawEcho, planner: &mut FftPlanner<f32>) -> RangeSpectrum {
+    range_compression::compress(
+        raw,
+        &scene.radar,
+        &scene.processing.range_window,
+        scene.processing.range_filter,
+        planner,
+    )
+}
+
+/// Forms the image of range spectra along a believed `track` (one APC per pulse): first-order
+/// MoCo on a copy of the spectra, then range-Doppler with second-order MoCo; or backprojection
+/// along the track with no MoCo. Returns the image and the seconds spent in `moco` and `focus`.
+pub fn form_image(
+    scene: &Scene,
+    focuser: Focuser,
+    spectrum: &RangeSpectrum,
+    track: &Track,
+    expected: &[ExpectedTarget],
+    planner: &mut FftPlanner<f32>,
+) -> Result<(Slc, Vec<(&'static str, f64)>), String> {
+    if track.position_m.len() != spectrum.grid.n_az {
+        return Err(format!(
+            "the track has {} positions but the data have {} pulses",
+            track.position_m.len(),
+            spectrum.grid.n_az
+        ));
+    }
+    match focuser {
+        Focuser::RangeDoppler => {
+            let t = Instant::now();
+            let geometry = MocoGeometry::new(scene, track.position_m.clone());
+            let compensate = scene.processing.moco != MocoOrder::None && !geometry.is_nominal();
+            let mut compensated = spectrum.clone();
+            if compensate {
+                moco::first_order(&mut compensated, &geometry);
+            }
+            let moco_s = t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            let second =
+                (compensate && scene.processing.moco == MocoOrder::Second).then_some(&geometry);
+            let slc = range_doppler::focus(compensated, scene, second, planner);
+            Ok((slc, vec![("moco", moco_s), ("focus", t.elapsed().as_secs_f64())]))
+        }
+        Focuser::Backprojection => {
+            let t = Instant::now();
+            let slc =
+                backprojection::focus(spectrum, scene, &track.position_m, expected, planner)?;
+            Ok((slc, vec![("focus", t.elapsed().as_secs_f64())]))
+        }
+    }
+}
+
+/// What scoring measured on one image.
+pub struct Scored {
+    pub measurements: Vec<Measurement>,
+    pub entropy: f64,
+    pub contrast: f64,
+}
+
+/// The scoring stage: every target's quality, and the image's entropy and contrast. This is
+/// all `sarmoco score` computes; it needs no scene.
+pub fn score_image(
+    slc: &Slc,
+    expected: &[ExpectedTarget],
+    theory: &Theory,
+    config: &QualityConfig,
+) -> Scored {
+    Scored {
+        measurements: score(slc, expected, theory, config),
+        entropy: quality::image_entropy(&slc.data),
+        contrast: quality::image_contrast(&slc.data),
+    }
+}
+
+/// Runs the scene for `strategies` (names as in MODEL.md §5): the stage functions that
+/// `sarmoco simulate`, `focus` and `score` call, in one process.
 pub fn run(
     scene: &Scene,
     strategies: &[String],
@@ -240,40 +360,28 @@ pub fn run(
         .collect::<Result<_, _>>()?;
     let total = 3 + strategies.len();
     let mut timings: Vec<(String, f64)> = Vec::new();
-    let mut add_time = |name: &str, t: Instant| {
-        let s = t.elapsed().as_secs_f64();
-        match timings.iter_mut().find(|(n, _)| n == name) {
-            Some((_, acc)) => *acc += s,
-            None => timings.push((name.to_string(), s)),
-        }
+    let mut add_s = |name: &str, s: f64| match timings.iter_mut().find(|(n, _)| n == name) {
+        Some((_, acc)) => *acc += s,
+        None => timings.push((name.to_string(), s)),
     };
 
     progress.stage(1, total, "echo");
     let t = Instant::now();
     let (truth, pulse_t_s, true_track) = true_motion(scene)?;
-    let mut raw = echo::synthesize(scene, &true_track.position_m);
-    if let Some(snr_db) = scene.noise.snr_db {
-        echo::add_noise(&mut raw, snr_db, scene.seed);
-    }
-    add_time("echo", t);
+    let raw = synthesize_raw(scene, &true_track);
+    add_s("echo", t.elapsed().as_secs_f64());
 
     progress.stage(2, total, "range compression");
     let t = Instant::now();
     let mut planner = FftPlanner::new();
-    let spectrum = range_compression::compress(
-        &raw,
-        &scene.radar,
-        &scene.processing.range_window,
-        scene.processing.range_filter,
-        &mut planner,
-    );
+    let spectrum = compress(scene, &raw, &mut planner);
     drop(raw);
-    add_time("range_compression", t);
+    add_s("range_compression", t.elapsed().as_secs_f64());
 
     progress.stage(3, total, "navigation");
     let t = Instant::now();
     let nav = simulate_nav(scene, &truth).map_err(|e| PipelineError::Input(e.to_string()))?;
-    add_time("navigation", t);
+    add_s("navigation", t.elapsed().as_secs_f64());
 
     let theory = theory(scene)?;
     let expected = expected_targets(scene);
@@ -286,54 +394,33 @@ pub fn run(
             .map_err(|e| PipelineError::Input(format!("strategy {name}: {e}")))?;
         let nav_rms = navigation_error(scene, &estimate, &true_track)
             .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
-        add_time("navigation", t);
-        let slc = match spec.focuser {
-            Focuser::RangeDoppler => {
-                let t = Instant::now();
-                let geometry = MocoGeometry::new(scene, estimate.track.position_m.clone());
-                let compensate = scene.processing.moco != MocoOrder::None && !geometry.is_nominal();
-                let mut compensated = spectrum.clone();
-                if compensate {
-                    moco::first_order(&mut compensated, &geometry);
-                }
-                add_time("moco", t);
-                let t = Instant::now();
-                let second =
-                    (compensate && scene.processing.moco == MocoOrder::Second).then_some(&geometry);
-                let slc = range_doppler::focus(compensated, scene, second, &mut planner);
-                add_time("focus", t);
-                slc
-            }
-            Focuser::Backprojection => {
-                let t = Instant::now();
-                let slc = backprojection::focus(
-                    &spectrum,
-                    scene,
-                    &estimate.track.position_m,
-                    &expected,
-                    &mut planner,
-                )
-                .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
-                add_time("focus", t);
-                slc
-            }
-        };
+        add_s("navigation", t.elapsed().as_secs_f64());
+        let (slc, stage_s) = form_image(
+            scene,
+            spec.focuser,
+            &spectrum,
+            &estimate.track,
+            &expected,
+            &mut planner,
+        )
+        .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
+        for (stage, s) in stage_s {
+            add_s(stage, s);
+        }
         let t = Instant::now();
         let (slc, autofocus) = autofocus::apply(spec.autofocus, slc, scene, &estimate, &truth)
             .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
-        add_time("autofocus", t);
+        add_s("autofocus", t.elapsed().as_secs_f64());
 
         let t = Instant::now();
-        let measurements = score(&slc, &expected, &theory, &qconfig);
-        let entropy = quality::image_entropy(&slc.data);
-        let contrast = quality::image_contrast(&slc.data);
-        add_time("quality", t);
+        let scored = score_image(&slc, &expected, &theory, &qconfig);
+        add_s("quality", t.elapsed().as_secs_f64());
         outcomes.push(StrategyOutcome {
             name: name.clone(),
             slc,
-            measurements,
-            entropy,
-            contrast,
+            measurements: scored.measurements,
+            entropy: scored.entropy,
+            contrast: scored.contrast,
             estimate,
             nav_rms,
             autofocus,
@@ -355,7 +442,7 @@ pub struct Navigation {
 }
 
 /// RMS error of an estimate against the true track, with the LOS at the reference range.
-fn navigation_error(
+pub fn navigation_error(
     scene: &Scene,
     estimate: &EstimatedTrack,
     true_track: &Track,
