@@ -218,15 +218,34 @@ pub fn estimate(
     truth: &TrueTrajectory,
     pulse_t_s: &[f64],
 ) -> Result<EstimatedTrack, String> {
+    match strategy {
+        Strategy::Truth => Ok(truth_estimate(truth.sample(pulse_t_s))),
+        s => estimate_navigated(s, scene, nav, pulse_t_s),
+    }
+}
+
+/// The `truth` strategy's estimate: the true track at the pulse times, as given.
+pub fn truth_estimate(true_track: Track) -> EstimatedTrack {
+    EstimatedTrack {
+        strategy: "truth".into(),
+        track: true_track,
+        fit: None,
+        sigma_m: None,
+    }
+}
+
+/// The estimate of every strategy but `truth`: the nominal track (`none`), or a fusion of the
+/// sensor logs `nav` with the scene's sensor models (MODEL.md §5). Never sees the true track.
+pub fn estimate_navigated(
+    strategy: Strategy,
+    scene: &Scene,
+    nav: Option<&NavLog>,
+    pulse_t_s: &[f64],
+) -> Result<EstimatedTrack, String> {
     let v = scene.platform.speed_mps;
     let h = scene.platform.altitude_m;
     match (strategy, nav) {
-        (Strategy::Truth, _) => Ok(EstimatedTrack {
-            strategy: "truth".into(),
-            track: truth.sample(pulse_t_s),
-            fit: None,
-            sigma_m: None,
-        }),
+        (Strategy::Truth, _) => Err("the truth strategy needs the true track".to_string()),
         (Strategy::None, _) => Ok(EstimatedTrack {
             strategy: "none".into(),
             track: Track {

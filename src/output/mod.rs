@@ -4,6 +4,7 @@
 //! - [`npy`]: complex64 `.npy` arrays readable by `numpy.load`;
 //! - [`image`]: dB images of SLCs and of the quality chips (PNG);
 //! - [`report`]: `report.json` (the product's API) and `report.md`;
+//! - [`products`]: the stage files of `simulate`, `focus` and `score` (CSV, JSON);
 //! - [`phaseplot`]: the autofocus figure `phase_error_S.png` of each `+pga` strategy.
 //!
 //! Every file is written to a temporary name in its directory and renamed into place
@@ -14,6 +15,7 @@ pub mod image;
 pub mod navplot;
 pub mod npy;
 pub mod phaseplot;
+pub mod products;
 pub mod report;
 
 use std::io::Write;

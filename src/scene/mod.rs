@@ -215,7 +215,23 @@ pub fn from_str(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
     parse_and_validate(text, overrides).map_err(|e| mark_override(e, overrides))
 }
 
+/// The scene tree of a built-in name or path after the `--set` overrides, before validation:
+/// what `sarmoco simulate` records in `raw.json` so that `focus` rebuilds the same scene.
+pub fn load_tree(name_or_path: &str, overrides: &[String]) -> Result<toml::Table, SceneError> {
+    let (_, text) = scene_text(name_or_path)?;
+    parse_tree(&text, overrides).map_err(|e| mark_override(e, overrides))
+}
+
+/// Validates a scene tree (as [`load_tree`] gives it).
+pub fn from_tree(tree: toml::Table) -> Result<Scene, SceneError> {
+    validate(to_raw(tree)?)
+}
+
 fn parse_and_validate(text: &str, overrides: &[String]) -> Result<Scene, SceneError> {
+    from_tree(parse_tree(text, overrides)?)
+}
+
+fn parse_tree(text: &str, overrides: &[String]) -> Result<toml::Table, SceneError> {
     let mut tree: toml::Table = toml::from_str(text).map_err(|e| {
         let at = e
             .span()
@@ -235,8 +251,7 @@ fn parse_and_validate(text: &str, overrides: &[String]) -> Result<Scene, SceneEr
     for o in overrides {
         apply_override(&mut tree, o)?;
     }
-    let raw = to_raw(tree)?;
-    validate(raw)
+    Ok(tree)
 }
 
 /// `targets[0].amplitude` → `targets.0.amplitude`: the `--set` spelling of a key.
