@@ -8,7 +8,8 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use sarmoco::fusion::Strategy;
-use sarmoco::output::{self, figures, image, navplot, npy, phaseplot, report};
+use sarmoco::output::{self, figures, image, navplot, npy, phaseplot, products, report};
+use sarmoco::stages;
 use sarmoco::pipeline::{self, Progress, RunResult};
 use sarmoco::scene::{self, Scene};
 use std::collections::BTreeMap;
@@ -38,8 +39,66 @@ pub enum Command {
     /// Navigation only (no echoes): the paper's Figs. 4–6 as navigation.png and navigation.csv;
     /// with --seeds N, each strategy's RMS navigation error over N seeds.
     Nav(NavArgs),
+    /// Stage 1 of run: simulate the scene into raw.npy, raw.json, truth.csv, the sensor logs
+    /// (imu.csv, geostar.csv, altimeter.csv) and targets.json.
+    Simulate(SimulateArgs),
+    /// Stage 2: focus RAW_DIR along one track (--track FILE or --estimate STRATEGY) into
+    /// slc.npy, slc.json and track.csv.
+    Focus(FocusArgs),
+    /// Stage 3: score SLC_DIR/slc.npy (any complex64 .npy with an slc.json) against
+    /// targets.json into report.json.
+    Score(ScoreArgs),
     /// List the built-in scenes.
     Scenes(CommonArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct SimulateArgs {
+    /// A built-in scene name or a path to a scene TOML file.
+    #[arg(default_value = scene::DEFAULT_SCENE)]
+    pub scene: String,
+    /// Override a scene key by dotted path (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+#[derive(Args, Debug, Clone)]
+#[command(group(clap::ArgGroup::new("track_source").required(true).args(["track", "estimate"])))]
+pub struct FocusArgs {
+    /// The directory sarmoco simulate wrote.
+    pub raw_dir: PathBuf,
+    /// Focus along this track: CSV with columns t_s,x_m,y_m,z_m (MODEL.md frame).
+    #[arg(long, value_name = "TRACK.csv")]
+    pub track: Option<PathBuf>,
+    /// Focus along a strategy's estimate from RAW_DIR's sensor logs: none, imu, geostar,
+    /// imu+geostar, imu+geostar-rts, or truth (reads truth.csv); optionally NAV/bp.
+    #[arg(long, value_name = "STRATEGY")]
+    pub estimate: Option<String>,
+    /// Focuser (default: the strategy's, else the scene's).
+    #[arg(long, value_parser = ["rda", "bp"])]
+    pub focuser: Option<String>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct ScoreArgs {
+    /// A directory holding slc.json and the .npy it names (default slc.npy).
+    pub slc_dir: PathBuf,
+    /// Where the targets should appear (targets.json as simulate writes it).
+    #[arg(long, value_name = "targets.json")]
+    pub targets: PathBuf,
+    /// Also score the navigation error of the image's track against this true track CSV.
+    #[arg(long, value_name = "truth.csv")]
+    pub truth: Option<PathBuf>,
+    /// Output directory for report.json (default: SLC_DIR).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -138,6 +197,9 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Run(args) => run(args),
         Command::Nav(args) => nav(args),
+        Command::Simulate(args) => simulate(args),
+        Command::Focus(args) => focus(args),
+        Command::Score(args) => score(args),
         Command::Scenes(args) => {
             let _ = &args.out;
             if !args.quiet {
@@ -289,38 +351,106 @@ fn write_products(
     Ok(files)
 }
 
-/// The grid description next to each `slc_S.npy`.
+/// The grid description next to each `slc_S.npy`: the same schema as `focus`'s slc.json.
 fn write_slc_json(
     path: &Path,
     scene: &Scene,
     strategy: &str,
     grid: &sarmoco::focus::ImageGrid,
 ) -> anyhow::Result<()> {
-    let doc = serde_json::json!({
-        "format": "sarmoco-slc-1",
-        "strategy": strategy,
-        "scene": scene.name,
-        "dtype": "complex64",
-        "shape": [grid.n_az, grid.n_rg],
-        "rows": "azimuth: row k is at along-track x_m = azimuth_origin_m + k * azimuth_spacing_m (zero-Doppler time t = x / speed_mps)",
-        "columns": "slant range: column j is at range_origin_m + j * range_spacing_m",
-        "n_az": grid.n_az,
-        "n_rg": grid.n_rg,
-        "azimuth_origin_m": grid.azimuth_origin_m,
-        "azimuth_spacing_m": grid.azimuth_spacing_m,
-        "range_origin_m": grid.range_origin_m,
-        "range_spacing_m": grid.range_spacing_m,
-        "sample_00": { "x_m": grid.azimuth_origin_m, "slant_range_m": grid.range_origin_m },
-        "speed_mps": scene.platform.speed_mps,
-        "altitude_m": scene.platform.altitude_m,
-        "carrier_hz": scene.radar.carrier_hz,
-        "bandwidth_hz": scene.radar.bandwidth_hz,
-        "azimuth_band_hz": scene.azimuth_band_hz(),
-        "range_window": scene.processing.range_window.to_string(),
-        "azimuth_window": scene.processing.azimuth_window.to_string(),
+    let slc_name = format!("slc_{}.npy", strategy.replace('/', "_"));
+    let meta = products::SlcMeta::of_scene(scene, strategy, *grid, &slc_name, None);
+    products::write_slc_json(path, &meta)?;
+    Ok(())
+}
+
+fn stage_failure(e: stages::StageError) -> Failure {
+    match e {
+        stages::StageError::Input(m) => Failure::input(m),
+        stages::StageError::Runtime(m) => Failure::runtime(m),
+    }
+}
+
+fn out_dir(dir: &Path) -> Result<(), Failure> {
+    output::ensure_writable_dir(dir)
+        .map_err(|e| Failure::input(format!("--out: {e}: choose a directory you can write to")))
+}
+
+fn simulate(args: SimulateArgs) -> Result<(), Failure> {
+    let tree = scene::load_tree(&args.scene, &args.set)?;
+    let scene = scene::from_tree(tree.clone())?;
+    scene::validate::require_targets(&scene)?;
+    let (limit_bytes, limit_source) = memory_limit(None)?;
+    let estimate = scene::memory::estimate_run(&scene, &[]);
+    scene::memory::check(&estimate, limit_bytes, &limit_source)?;
+    out_dir(&args.common.out)?;
+    let done = stages::simulate(tree, &args.common.out).map_err(stage_failure)?;
+    if !args.common.quiet {
+        let g = done.scene.data_grid();
+        println!(
+            "simulated {} (seed {}): {} pulses x {} samples; wrote {} in {}",
+            done.scene.name,
+            done.scene.seed,
+            g.n_az,
+            g.n_rg,
+            done.files.join(", "),
+            args.common.out.display()
+        );
+    }
+    Ok(())
+}
+
+fn focus(args: FocusArgs) -> Result<(), Failure> {
+    let source = match (&args.track, &args.estimate) {
+        (Some(t), None) => stages::TrackSource::File(t.clone()),
+        (None, Some(e)) => stages::TrackSource::Estimate(
+            e.parse()
+                .map_err(|m| Failure::input(format!("--estimate: {m}")))?,
+        ),
+        _ => {
+            return Err(Failure::input(
+                "give exactly one of --track TRACK.csv and --estimate STRATEGY",
+            ));
+        }
+    };
+    let focuser = args.focuser.as_deref().map(|f| match f {
+        "bp" => scene::Focuser::Backprojection,
+        _ => scene::Focuser::RangeDoppler,
     });
-    let text = serde_json::to_string_pretty(&doc)?;
-    output::write_atomic(path, format!("{text}\n").as_bytes())?;
+    let input = stages::read_raw(&args.raw_dir).map_err(stage_failure)?;
+    out_dir(&args.common.out)?;
+    let focused = stages::focus(&input, &source, focuser).map_err(stage_failure)?;
+    stages::write_focused(&args.common.out, &input.scene, &focused).map_err(stage_failure)?;
+    if !args.common.quiet {
+        println!(
+            "focused {} along {}: {} x {}; wrote slc.npy, slc.json, track.csv in {}",
+            input.scene.name,
+            focused.name,
+            focused.slc.grid.n_az,
+            focused.slc.grid.n_rg,
+            args.common.out.display()
+        );
+    }
+    Ok(())
+}
+
+fn score(args: ScoreArgs) -> Result<(), Failure> {
+    let out = args.out.clone().unwrap_or_else(|| args.slc_dir.clone());
+    out_dir(&out)?;
+    let report = stages::score(&args.slc_dir, &args.targets, args.truth.as_deref())
+        .map_err(stage_failure)?;
+    stages::write_score_report(&out.join("report.json"), &report).map_err(stage_failure)?;
+    if !args.quiet {
+        for s in &report.strategies {
+            let ok = s
+                .targets
+                .iter()
+                .filter(|q| q.status == sarmoco::quality::TargetStatus::Ok)
+                .count();
+            println!("  {:14} {}/{} targets focused", s.name, ok, s.targets.len());
+        }
+        println!("wrote {}", out.join("report.json").display());
+    }
     Ok(())
 }
 

@@ -18,6 +18,7 @@ pub mod pipeline;
 pub mod quality;
 pub mod scene;
 pub mod sensors;
+pub mod stages;
 pub mod strategy;
 pub mod trajectory;
 pub mod window;
