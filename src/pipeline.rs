@@ -331,12 +331,14 @@ pub fn form_image(
             let second =
                 (compensate && scene.processing.moco == MocoOrder::Second).then_some(&geometry);
             let slc = range_doppler::focus(compensated, scene, second, planner);
-            Ok((slc, vec![("moco", moco_s), ("focus", t.elapsed().as_secs_f64())]))
+            Ok((
+                slc,
+                vec![("moco", moco_s), ("focus", t.elapsed().as_secs_f64())],
+            ))
         }
         Focuser::Backprojection => {
             let t = Instant::now();
-            let slc =
-                backprojection::focus(spectrum, scene, &track.position_m, expected, planner)?;
+            let slc = backprojection::focus(spectrum, scene, &track.position_m, expected, planner)?;
             Ok((slc, vec![("focus", t.elapsed().as_secs_f64())]))
         }
     }

@@ -74,8 +74,8 @@ pub fn simulate(tree: toml::Table, out: &Path) -> Result<Simulated, StageError> 
     scene::validate::require_targets(&scene).map_err(|e| StageError::Input(e.to_string()))?;
     let (truth, _pulse_t_s, true_track) = pipeline::true_motion(&scene)?;
     let raw = pipeline::synthesize_raw(&scene, &true_track);
-    let nav = pipeline::simulate_nav(&scene, &truth)
-        .map_err(|e| StageError::Input(e.to_string()))?;
+    let nav =
+        pipeline::simulate_nav(&scene, &truth).map_err(|e| StageError::Input(e.to_string()))?;
     let grid = raw.grid;
     npy::write_complex64(&out.join(p::RAW_NPY), &[grid.n_az, grid.n_rg], &raw.data)?;
     drop(raw);
@@ -199,7 +199,9 @@ pub fn read_raw(dir: &Path) -> Result<RawInput, StageError> {
     let tree = match doc.get("scene") {
         Some(v @ Value::Object(_)) => {
             serde::Deserialize::deserialize(v.clone()).map_err(|e: serde_json::Error| {
-                err(format!("scene: not a scene tree ({e}): write the scene file's keys"))
+                err(format!(
+                    "scene: not a scene tree ({e}): write the scene file's keys"
+                ))
             })?
         }
         _ => {
@@ -428,9 +430,8 @@ pub fn score(
         ));
     }
     let expected = p::read_targets_json(targets)?;
-    let theory = pipeline::theory_of(&meta.response).map_err(|e| {
-        StageError::Input(ProductError::new(&json_path, e.to_string()).to_string())
-    })?;
+    let theory = pipeline::theory_of(&meta.response)
+        .map_err(|e| StageError::Input(ProductError::new(&json_path, e.to_string()).to_string()))?;
     let nav_rms = match truth {
         None => NavRmsReport {
             x: None,

@@ -72,7 +72,9 @@ pub fn read_complex64(path: &Path) -> Result<(Vec<usize>, Vec<Complex32>), Strin
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read it ({e})"))?;
     let fix = "write it with numpy.save(path, a.astype(numpy.complex64))";
     if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
-        return Err(format!("is not a NumPy .npy file (no \\x93NUMPY magic): {fix}"));
+        return Err(format!(
+            "is not a NumPy .npy file (no \\x93NUMPY magic): {fix}"
+        ));
     }
     let (header_len, start) = match bytes[6] {
         1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10usize),
@@ -148,7 +150,10 @@ fn dict_value<'a>(header: &'a str, key: &str) -> Option<&'a str> {
     let at = header
         .find(&format!("'{key}'"))
         .or_else(|| header.find(&format!("\"{key}\"")))?;
-    let rest = header[at + key.len() + 2..].trim_start().strip_prefix(':')?.trim_start();
+    let rest = header[at + key.len() + 2..]
+        .trim_start()
+        .strip_prefix(':')?
+        .trim_start();
     let mut depth = 0usize;
     for (i, c) in rest.char_indices() {
         match c {

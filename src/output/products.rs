@@ -73,9 +73,12 @@ pub fn read_csv(path: &Path, wanted: &[&str]) -> Result<Vec<Vec<f64>>, ProductEr
         .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| err(format!("is empty: it needs a header row {}", wanted.join(","))))?;
+    let (_, header) = lines.next().ok_or_else(|| {
+        err(format!(
+            "is empty: it needs a header row {}",
+            wanted.join(",")
+        ))
+    })?;
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let index: Vec<usize> = wanted
         .iter()
@@ -90,7 +93,9 @@ pub fn read_csv(path: &Path, wanted: &[&str]) -> Result<Vec<Vec<f64>>, ProductEr
         })
         .collect::<Result<_, _>>()?;
     let mut columns = vec![Vec::new(); wanted.len()];
+    let mut line_of_row = Vec::new();
     for (line_no, line) in lines {
+        line_of_row.push(line_no + 1);
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         if cells.len() != names.len() {
             return Err(err(format!(
@@ -122,9 +127,9 @@ pub fn read_csv(path: &Path, wanted: &[&str]) -> Result<Vec<Vec<f64>>, ProductEr
     if let Some(k) = wanted.iter().position(|w| *w == "t_s") {
         if let Some(i) = columns[k].windows(2).position(|w| w[1] <= w[0]) {
             return Err(err(format!(
-                "column 't_s' does not increase at row {} ({} then {}): sort the rows by time \
+                "column 't_s' does not increase at line {} ({} then {}): sort the rows by time \
                  and remove duplicate times",
-                i + 2,
+                line_of_row[i + 1],
                 columns[k][i],
                 columns[k][i + 1]
             )));
@@ -136,7 +141,11 @@ pub fn read_csv(path: &Path, wanted: &[&str]) -> Result<Vec<Vec<f64>>, ProductEr
 /// A track as `t_s,x_m,y_m,z_m` (MODEL.md §2 frame).
 pub fn write_track_csv(path: &Path, track: &Track) -> Result<(), OutputError> {
     let [x, y, z] = [track.axis(0), track.axis(1), track.axis(2)];
-    write_csv(path, &["t_s", "x_m", "y_m", "z_m"], &[&track.t_s, &x, &y, &z])
+    write_csv(
+        path,
+        &["t_s", "x_m", "y_m", "z_m"],
+        &[&track.t_s, &x, &y, &z],
+    )
 }
 
 pub fn read_track_csv(path: &Path) -> Result<Track, ProductError> {
@@ -529,10 +538,7 @@ pub fn read_slc_json(path: &Path) -> Result<SlcMeta, ProductError> {
         return Err(k.err("upsample", "must be between 1 and 64"));
     }
     if !(quality.search_azimuth_m > 0.0 && quality.search_range_m > 0.0) {
-        return Err(k.err(
-            "search_azimuth_m/search_range_m",
-            "must be positive, m",
-        ));
+        return Err(k.err("search_azimuth_m/search_range_m", "must be positive, m"));
     }
     Ok(SlcMeta {
         grid,
