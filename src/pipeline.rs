@@ -299,6 +299,9 @@ pub fn compress(scene: &Scene, raw: &RawEcho, planner: &mut FftPlanner<f32>) -> 
     )
 }
 
+/// Seconds per stage name, in stage order.
+pub type StageTimes = Vec<(&'static str, f64)>;
+
 /// Forms the image of range spectra along a believed `track` (one APC per pulse): first-order
 /// MoCo on a copy of the spectra, then range-Doppler with second-order MoCo; or backprojection
 /// along the track with no MoCo. Returns the image and the seconds spent in `moco` and `focus`.
@@ -309,7 +312,7 @@ pub fn form_image(
     track: &Track,
     expected: &[ExpectedTarget],
     planner: &mut FftPlanner<f32>,
-) -> Result<(Slc, Vec<(&'static str, f64)>), String> {
+) -> Result<(Slc, StageTimes), String> {
     if track.position_m.len() != spectrum.grid.n_az {
         return Err(format!(
             "the track has {} positions but the data have {} pulses",
