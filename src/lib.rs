@@ -2,7 +2,8 @@
 //!
 //! The stages of the physics, in the order data flow through them (MODEL.md):
 //! [`scene`] → [`trajectory`] → [`sensors`] → [`fusion`] → [`echo`] → [`moco`] → [`focus`] →
-//! [`quality`] → [`output`]. [`pipeline`] runs them in that order for `sarmoco run`.
+//! [`quality`] → [`output`]. [`pipeline`] runs them in that order for `sarmoco run`; [`stages`] runs them one at a time
+//! through open files (`sarmoco simulate`, `focus`, `score`).
 //!
 //! Conventions (MODEL.md §2): local frame with x along track, y toward the scene, z up; data
 //! row-major `[azimuth][range]` as `Complex<f32>`; geometry, ranges and phases in f64; FFTs

@@ -9,6 +9,10 @@
 //!    copy of the range spectra, range-Doppler focusing with second-order MoCo (or, for
 //!    `S/bp`, backprojection along the estimated track with no MoCo), and scoring.
 //!
+//! Each step is a public stage function ([`synthesize_raw`], [`simulate_nav`], [`compress`],
+//! [`estimate_navigated`], [`form_image`], [`score_image`], [`theory_of`]); `sarmoco simulate`,
+//! `focus` and `score` ([`crate::stages`]) call the same functions, so they reproduce `run`.
+//!
 //! Focusing sees only the estimated track. The true track reaches it only as the `truth`
 //! strategy's estimate.
 
