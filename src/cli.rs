@@ -420,19 +420,33 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
     if !args.no_images {
         navplot::write_navigation_png(&out.join("navigation.png"), &plot)
             .map_err(Failure::runtime)?;
+        if let Some(g) = first.geostar.as_ref().filter(|g| g.model == "rdss") {
+            let title = format!(
+                "{}: GEOSTAR as RDSS, fix errors (seed {})",
+                scene.name, scene.seed
+            );
+            navplot::write_geostar_png(&out.join("geostar_fixes.png"), &title, g)
+                .map_err(Failure::runtime)?;
+        }
     }
 
     use rayon::prelude::*;
-    let runs: Vec<Vec<(Strategy, [f64; 4])>> = (0..args.seeds as u64)
+    type SeedRun = (
+        Vec<(Strategy, [f64; 4])>,
+        Option<sarmoco::sensors::GeostarSummary>,
+    );
+    let runs: Vec<SeedRun> = (0..args.seeds as u64)
         .into_par_iter()
         .map(|i| {
             let mut sc = scene.clone();
             sc.seed = scene.seed.wrapping_add(i);
             pipeline::navigate(&sc, &strategies).map(|n| {
-                n.estimates
+                let rms = n
+                    .estimates
                     .iter()
                     .map(|(s, _, r)| (*s, [r.x, r.y, r.z, r.los]))
-                    .collect()
+                    .collect();
+                (rms, n.geostar)
             })
         })
         .collect::<Result<_, _>>()
@@ -446,7 +460,7 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
         let mut entry = serde_json::Map::new();
         let mut cells = Vec::new();
         for (ai, axis) in ["x", "y", "z", "los"].iter().enumerate() {
-            let v: Vec<f64> = runs.iter().map(|r| r[si].1[ai]).collect();
+            let v: Vec<f64> = runs.iter().map(|r| r.0[si].1[ai]).collect();
             let (m, sd) = mean_std(&v);
             entry.insert(
                 (*axis).to_string(),
@@ -457,11 +471,47 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
         summary.insert(s.to_string(), serde_json::Value::Object(entry));
         lines.push(format!("{:16} {}", s.to_string(), cells.join(" ")));
     }
+    let geostar: Vec<&sarmoco::sensors::GeostarSummary> =
+        runs.iter().filter_map(|r| r.1.as_ref()).collect();
+    let geostar_json = (!geostar.is_empty()).then(|| {
+        // Pooled over seeds: RMS of the per-seed values (each a per-seed RMS over its fixes).
+        let pooled = |f: &dyn Fn(&sarmoco::sensors::GeostarSummary) -> f64| {
+            (geostar.iter().map(|g| f(g).powi(2)).sum::<f64>() / geostar.len() as f64).sqrt()
+        };
+        let predicted = [
+            pooled(&|g| g.predicted_std_m[0]),
+            pooled(&|g| g.predicted_std_m[1]),
+        ];
+        let measured = [pooled(&|g| g.rms_error_m[0]), pooled(&|g| g.rms_error_m[1])];
+        let failed: usize = geostar.iter().map(|g| g.failed.len()).sum();
+        let fixes: usize = geostar.iter().map(|g| g.fixes).sum();
+        lines.push(format!(
+            "GEOSTAR ({}) fixes: predicted 1σ x {:.4} m, y {:.4} m; measured RMS x {:.4} m, \
+             y {:.4} m (correlation predicted {:.3}, measured {:.3}); {fixes} fixes, {failed} dropped",
+            geostar[0].model,
+            predicted[0],
+            predicted[1],
+            measured[0],
+            measured[1],
+            geostar[0].predicted_correlation,
+            geostar.iter().map(|g| g.measured_correlation).sum::<f64>() / geostar.len() as f64,
+        ));
+        let finite = |v: f64| v.is_finite().then_some(v);
+        serde_json::json!({
+            "model": geostar[0].model,
+            "geostar_predicted_std_m": { "x": finite(predicted[0]), "y": finite(predicted[1]) },
+            "geostar_rms_error_m": { "x": finite(measured[0]), "y": finite(measured[1]) },
+            "predicted_xy_correlation": finite(geostar[0].predicted_correlation),
+            "fixes": fixes,
+            "failed_fixes": failed,
+        })
+    });
     let doc = serde_json::json!({
         "scene": scene.name,
         "first_seed": scene.seed,
         "seeds": args.seeds,
         "nav_rms_error_m": summary,
+        "geostar": geostar_json,
     });
     let text = serde_json::to_string_pretty(&doc).map_err(Failure::runtime)?;
     output::write_atomic(&out.join("navigation.json"), format!("{text}\n").as_bytes())

@@ -330,11 +330,9 @@ fn imu_geostar_rts(
     let diffs = aid_differences(nav)?;
     let mut corrected = imu_at(nav, pulse_t_s)?;
     let mut sigma = vec![[0.0; 3]; pulse_t_s.len()];
-    let variances = [
-        sensors.geostar_variance_m2,
-        sensors.geostar_variance_m2,
-        sensors.altimeter_std_m.powi(2),
-    ];
+    // With the RDSS model the per-axis variance is the flight's mean predicted one.
+    let [var_x_m2, var_y_m2] = nav.geostar_variance_xy_m2(sensors.geostar_variance_m2);
+    let variances = [var_x_m2, var_y_m2, sensors.altimeter_std_m.powi(2)];
     for (axis, (diff, t_epochs)) in diffs.iter().enumerate() {
         let s = rts::smooth_axis(sensors, t_epochs, diff, variances[axis], pulse_t_s).map_err(
             |source| FusionError::Smoother {

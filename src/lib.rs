@@ -12,6 +12,7 @@ pub mod autofocus;
 pub mod echo;
 pub mod focus;
 pub mod fusion;
+pub mod geodesy;
 pub mod moco;
 pub mod output;
 pub mod pipeline;

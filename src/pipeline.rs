@@ -57,6 +57,8 @@ pub struct RunResult {
     pub strategies: Vec<StrategyOutcome>,
     /// Stage name → seconds, in stage order.
     pub timings_s: Vec<(String, f64)>,
+    /// GEOSTAR's fixes against the truth and their predicted 1σ, when the scene has sensors.
+    pub geostar: Option<sensors::GeostarSummary>,
 }
 
 /// Progress as the library reports it; the CLI draws it.
@@ -164,12 +166,13 @@ pub fn simulate_nav(
         .nav
         .as_ref()
         .map(|n| {
-            sensors::simulate(
+            sensors::simulate_with(
                 truth,
                 scene.platform.duration_s,
                 &n.imu,
                 &n.geostar,
                 &n.altimeter,
+                n.rdss.as_ref(),
                 scene.seed,
             )
         })
@@ -273,6 +276,7 @@ pub fn run(
     progress.stage(3, total, "navigation");
     let t = Instant::now();
     let nav = simulate_nav(scene, &truth).map_err(|e| PipelineError::Input(e.to_string()))?;
+    let geostar = geostar_summary(scene, nav.as_ref(), &truth);
     add_time("navigation", t);
 
     let theory = theory(scene)?;
@@ -344,6 +348,7 @@ pub fn run(
         expected,
         strategies: outcomes,
         timings_s: timings,
+        geostar,
     })
 }
 
@@ -352,6 +357,18 @@ pub fn run(
 pub struct Navigation {
     pub truth: Track,
     pub estimates: Vec<(Strategy, EstimatedTrack, NavRms)>,
+    /// GEOSTAR's fixes against the truth and their predicted 1σ.
+    pub geostar: Option<sensors::GeostarSummary>,
+}
+
+/// GEOSTAR's fixes scored against the truth, for the report (no strategy reads it).
+fn geostar_summary(
+    scene: &Scene,
+    nav: Option<&NavLog>,
+    truth: &TrueTrajectory,
+) -> Option<sensors::GeostarSummary> {
+    let (log, s) = nav.zip(scene.nav.as_ref())?;
+    Some(sensors::GeostarSummary::new(log, &s.geostar, truth))
 }
 
 /// RMS error of an estimate against the true track, with the LOS at the reference range.
@@ -400,6 +417,7 @@ pub fn navigate(scene: &Scene, strategies: &[Strategy]) -> Result<Navigation, Pi
     }
     Ok(Navigation {
         truth: true_track,
+        geostar: geostar_summary(scene, nav.as_ref(), &truth),
         estimates,
     })
 }

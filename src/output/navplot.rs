@@ -15,6 +15,10 @@
 //!   `rts_sigma_z_m`.
 //! - Files are written to a temporary name in the target directory and renamed, so a reader
 //!   never sees a half-written file.
+//! - With `geostar.model = "rdss"`, [`write_geostar_png`] draws GEOSTAR's fixes alone
+//!   (`geostar_fixes.png`): the x and y fix errors against time inside their predicted ±1σ,
+//!   and the x–y scatter of the errors with the predicted 1σ and 2σ ellipses of the mean
+//!   covariance (the RDSS error is anisotropic and correlated).
 //! - This module only serialises; it computes nothing the other stages do not.
 
 use crate::trajectory::Track;
@@ -268,6 +272,136 @@ fn draw_panel(
         .draw()
         .map_err(|e| format!("drawing {title}: {e}"))?;
     Ok(())
+}
+
+/// Renders GEOSTAR's fix errors (module docs) as a 1600×1200 PNG.
+pub fn write_geostar_png(
+    path: &Path,
+    title: &str,
+    g: &crate::sensors::GeostarSummary,
+) -> Result<(), String> {
+    let n = g.t_s.len();
+    if n < 2 || g.error_m.len() != n || g.sigma_m.len() != n {
+        return Err(format!(
+            "GEOSTAR plot: {n} times, {} errors, {} σ values: need equal counts of at least 2",
+            g.error_m.len(),
+            g.sigma_m.len()
+        ));
+    }
+    register_font()?;
+    let (w, h) = (WIDTH_PX, 1200u32);
+    let mut buffer = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root
+            .titled(title, (FONT_NAME, 28))
+            .map_err(|e| e.to_string())?;
+        let (left, right) = root.split_horizontally(w * 5 / 8);
+        let rows = left.split_evenly((2, 1));
+        let band_c = RGBColor(170, 200, 235);
+        let err_c = RGBColor(31, 119, 180);
+        for (axis, name) in [(0, "x (along track)"), (1, "y (cross-track)")] {
+            let sigma: Vec<f64> = g.sigma_m.iter().map(|s| s[axis]).collect();
+            draw_panel(
+                &rows[axis],
+                &format!("GEOSTAR {name} fix error, with the predicted ±1σ"),
+                &format!("{} error (m)", ["x", "y"][axis]),
+                &g.t_s,
+                Some(&Band {
+                    label: "predicted ±1σ",
+                    lower: sigma.iter().map(|s| -s).collect(),
+                    upper: sigma,
+                    color: band_c,
+                }),
+                &[Curve {
+                    label: "fix − truth",
+                    values: g.error_m.iter().map(|e| e[axis]).collect(),
+                    color: err_c,
+                    width: 2,
+                }],
+            )?;
+        }
+        // Scatter with the ellipses of the flight's mean predicted covariance.
+        let [sx, sy] = g.predicted_std_m;
+        let cxy = g.predicted_correlation * sx * sy;
+        let ellipse = |k: f64| -> Vec<(f64, f64)> {
+            // Cholesky of [[sx², cxy], [cxy, sy²]] maps the unit circle onto the 1σ ellipse.
+            let l11 = sx;
+            let l21 = if sx > 0.0 { cxy / sx } else { 0.0 };
+            let l22 = (sy * sy - l21 * l21).max(0.0).sqrt();
+            (0..=200)
+                .map(|i| {
+                    let a = std::f64::consts::TAU * i as f64 / 200.0;
+                    let (c, s) = (a.cos(), a.sin());
+                    (k * l11 * c, k * (l21 * c + l22 * s))
+                })
+                .collect()
+        };
+        let e2 = ellipse(2.0);
+        let reach = g
+            .error_m
+            .iter()
+            .flat_map(|e| [e[0].abs(), e[1].abs()])
+            .chain(e2.iter().flat_map(|p| [p.0.abs(), p.1.abs()]))
+            .filter(|v| v.is_finite())
+            .fold(1e-3f64, f64::max)
+            * 1.05;
+        let mut chart = ChartBuilder::on(&right)
+            .caption(
+                "x–y fix errors and predicted 1σ, 2σ ellipses",
+                (FONT_NAME, 24),
+            )
+            .margin(12)
+            .x_label_area_size(50)
+            .y_label_area_size(80)
+            .build_cartesian_2d(-reach..reach, -reach..reach)
+            .map_err(|e| format!("drawing the GEOSTAR scatter: {e}"))?;
+        chart
+            .configure_mesh()
+            .x_desc("x error (m)")
+            .y_desc("y error (m)")
+            .label_style((FONT_NAME, 18))
+            .axis_desc_style((FONT_NAME, 20))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()
+            .map_err(|e| format!("drawing the GEOSTAR scatter: {e}"))?;
+        chart
+            .draw_series(
+                g.error_m
+                    .iter()
+                    .map(|e| Circle::new((e[0], e[1]), 3, err_c.mix(0.6).filled())),
+            )
+            .map_err(|e| format!("drawing the GEOSTAR scatter: {e}"))?;
+        for (k, label) in [(1.0, "predicted 1σ"), (2.0, "predicted 2σ")] {
+            let style =
+                ShapeStyle::from(RGBColor(214, 39, 40)).stroke_width(if k == 1.0 { 3 } else { 2 });
+            chart
+                .draw_series(std::iter::once(PathElement::new(ellipse(k), style)))
+                .map_err(|e| format!("drawing the GEOSTAR scatter: {e}"))?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 32, y)], style));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font((FONT_NAME, 18))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| format!("drawing the GEOSTAR scatter: {e}"))?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let image = image::RgbImage::from_raw(w, h, buffer)
+        .ok_or_else(|| "GEOSTAR plot: pixel buffer has the wrong size".to_string())?;
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| format!("encoding {}: {e}", path.display()))?;
+    super::write_atomic(path, &bytes).map_err(|e| e.to_string())
 }
 
 /// Renders the navigation figure as a PNG.

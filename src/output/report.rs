@@ -4,7 +4,8 @@
 //! top level `scene`, `theory`, `strategies`, `timings_s`; per strategy `name`, `targets`,
 //! `entropy`, `contrast`; per target the metrics of [`crate::quality::TargetQuality`]. A value
 //! that could not be measured is `null`, never a made-up number, and the target's `status` and
-//! `reason` say why.
+//! `reason` say why. With navigation sensors, `geostar` sets GEOSTAR's fixes against their
+//! predicted error ([`GeostarReport`]).
 
 use super::{OutputError, write_atomic};
 use crate::autofocus::AutofocusReport;
@@ -23,7 +24,73 @@ pub struct Report {
     pub scene: SceneSummary,
     pub theory: Theory,
     pub strategies: Vec<StrategyReport>,
+    /// GEOSTAR's fixes: measured against predicted error (scenes with sensors only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub geostar: Option<GeostarReport>,
     pub timings_s: BTreeMap<String, f64>,
+}
+
+/// A pair of per-axis values in the local frame, m; `null` when not finite.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct XyReport {
+    pub x: Option<f64>,
+    pub y: Option<f64>,
+}
+
+impl XyReport {
+    pub fn new([x, y]: [f64; 2]) -> Self {
+        Self {
+            x: finite(x),
+            y: finite(y),
+        }
+    }
+}
+
+/// A GEOSTAR fix the ground station dropped.
+#[derive(Debug, Clone, Serialize)]
+pub struct FailedFixReport {
+    pub t_s: f64,
+    pub reason: String,
+}
+
+/// GEOSTAR's fixes at their own epochs (before any interpolation to the pulses): the
+/// predicted 1σ next to the measured RMS error, per local axis.
+#[derive(Debug, Clone, Serialize)]
+pub struct GeostarReport {
+    /// `position` (white noise on x, y) or `rdss` (two-satellite ranging, `sensors::rdss`).
+    pub model: String,
+    /// `sqrt(variance_m2)` (`position`), or the RMS over the fixes of the linearised 1σ from
+    /// ranging and altimeter noise (`rdss`).
+    pub geostar_predicted_std_m: XyReport,
+    /// RMS of fix − true antenna at the fix epochs.
+    pub geostar_rms_error_m: XyReport,
+    pub predicted_xy_correlation: Option<f64>,
+    pub measured_xy_correlation: Option<f64>,
+    pub fixes: usize,
+    pub failed_fixes: usize,
+    pub failures: Vec<FailedFixReport>,
+}
+
+impl GeostarReport {
+    pub fn new(g: &crate::sensors::GeostarSummary) -> Self {
+        Self {
+            model: g.model.to_string(),
+            geostar_predicted_std_m: XyReport::new(g.predicted_std_m),
+            geostar_rms_error_m: XyReport::new(g.rms_error_m),
+            predicted_xy_correlation: finite(g.predicted_correlation),
+            measured_xy_correlation: finite(g.measured_correlation),
+            fixes: g.fixes,
+            failed_fixes: g.failed.len(),
+            failures: g
+                .failed
+                .iter()
+                .map(|f| FailedFixReport {
+                    t_s: f.t_s,
+                    reason: f.reason.clone(),
+                })
+                .collect(),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -180,6 +247,7 @@ pub fn build(
                 autofocus: s.autofocus.clone(),
             })
             .collect(),
+        geostar: result.geostar.as_ref().map(GeostarReport::new),
         timings_s,
     }
 }
@@ -256,6 +324,26 @@ pub fn markdown(report: &Report) -> String {
         "| azimuth | {:.4} | {:.2} | {:.2} |\n",
         t.irw_azimuth_m, t.pslr_azimuth_db, t.islr_azimuth_db
     );
+    if let Some(g) = &report.geostar {
+        let _ = writeln!(
+            md,
+            "GEOSTAR (`{}` model) at its {} fixes{}: predicted 1σ x {} m, y {} m (x–y \
+             correlation {}); measured RMS error x {} m, y {} m (correlation {}).\n",
+            g.model,
+            g.fixes,
+            if g.failed_fixes > 0 {
+                format!(" ({} dropped: {})", g.failed_fixes, g.failures[0].reason)
+            } else {
+                String::new()
+            },
+            fmt_opt(g.geostar_predicted_std_m.x, 3),
+            fmt_opt(g.geostar_predicted_std_m.y, 3),
+            fmt_opt(g.predicted_xy_correlation, 3),
+            fmt_opt(g.geostar_rms_error_m.x, 3),
+            fmt_opt(g.geostar_rms_error_m.y, 3),
+            fmt_opt(g.measured_xy_correlation, 3),
+        );
+    }
     for st in &report.strategies {
         let n = &st.nav_rms_error_m;
         let _ = writeln!(

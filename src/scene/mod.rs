@@ -83,6 +83,8 @@ pub struct NavSensors {
     pub imu: crate::sensors::ImuConfig,
     pub geostar: crate::sensors::GeostarConfig,
     pub altimeter: crate::sensors::AltimeterConfig,
+    /// `Some` with `geostar.model = "rdss"` (the two-satellite RDSS and the `[geo]` origin).
+    pub rdss: Option<crate::sensors::rdss::RdssConfig>,
 }
 
 /// The recorded raw-data grid (MODEL.md §2): pulse `k` at `t_k = k / prf_hz`; fast-time sample

@@ -22,6 +22,7 @@ pub struct RawScene {
     pub imu: Option<RawImu>,
     pub geostar: Option<RawGeostar>,
     pub altimeter: Option<RawAltimeter>,
+    pub geo: Option<RawGeo>,
     #[serde(default)]
     pub fusion: RawFusion,
     #[serde(default)]
@@ -119,7 +120,26 @@ pub struct RawImu {
 #[serde(deny_unknown_fields)]
 pub struct RawGeostar {
     pub rate_hz: f64,
-    pub variance_m2: f64,
+    /// Required by the `position` model, ignored by `rdss`.
+    pub variance_m2: Option<f64>,
+    /// `"position"` (default) or `"rdss"`.
+    pub model: Option<String>,
+    pub range_std_m: Option<f64>,
+    pub ephemeris_std_m: Option<f64>,
+    pub satellite_lon_deg: Option<Vec<f64>>,
+    pub station_lat_deg: Option<f64>,
+    pub station_lon_deg: Option<f64>,
+    pub station_height_m: Option<f64>,
+}
+
+/// The scene's geographic origin (used by `geostar.model = "rdss"`).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGeo {
+    pub lat_deg: Option<f64>,
+    pub lon_deg: Option<f64>,
+    pub height_m: Option<f64>,
+    pub heading_deg: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

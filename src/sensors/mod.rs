@@ -20,8 +20,14 @@
 //!     3.5 s aperture, which defocuses even the fused track.
 //!   - `white`: independent samples at the IMU rate (rough, and the kind MODEL.md expects to
 //!     leave `imu+geostar` unfocused).
-//! - **GEOSTAR** (Beidou-1 RDSS), at `geostar.rate_hz`: true x and y plus white Gaussian noise
-//!   of the given variance per axis (eq. 8). It measures no height.
+//! - **GEOSTAR** (Beidou-1 RDSS), at `geostar.rate_hz`, in one of two models
+//!   (`geostar.model`):
+//!   - `position` (default, the paper's simulation): true x and y plus white Gaussian noise of
+//!     the given variance per axis (eq. 8). It measures no height.
+//!   - `rdss`: the real system of the paper's §2 ([`rdss`]): two round-trip ranges through two
+//!     geostationary satellites, solved by the ground station with the altimeter's height;
+//!     the log holds the good fixes' local x, y and an [`rdss::RdssLog`] (predicted
+//!     covariance, dropped fixes).
 //! - **Altimeter**, at `altimeter.rate_hz`: true z plus white Gaussian noise.
 //! - Samples are at `t = i / rate_hz`, i = 0, 1, … while `t ≤ duration_s`.
 //!
@@ -36,6 +42,8 @@
 //! - Seed paper (MODEL.md §1), eqs. 7–8.
 //! - Gelb (ed.), *Applied Optimal Estimation*, MIT Press 1974, §3.8 (first- and second-order
 //!   Gauss-Markov processes).
+
+pub mod rdss;
 
 use crate::trajectory::{
     Track, TrueTrajectory, gauss_markov_autocorrelation, gauss_markov_series,
@@ -142,6 +150,21 @@ pub struct NavLog {
     pub geostar_xy_m: Vec<[f64; 2]>,
     pub altimeter_t_s: Vec<f64>,
     pub altimeter_z_m: Vec<f64>,
+    /// With `geostar.model = "rdss"`: the predicted covariance of each fix in
+    /// `geostar_xy_m` and the fixes that were dropped.
+    pub rdss: Option<rdss::RdssLog>,
+}
+
+impl NavLog {
+    /// The GEOSTAR measurement variance per local axis x, y that a filter should assume, m²:
+    /// the scene's `variance_m2` for the `position` model, the flight's mean predicted
+    /// variance per axis for `rdss` (the x–y correlation is left out: the fusions run per axis).
+    pub fn geostar_variance_xy_m2(&self, position_variance_m2: f64) -> [f64; 2] {
+        match &self.rdss {
+            None => [position_variance_m2; 2],
+            Some(r) => r.predicted_std_m().map(|s| s * s),
+        }
+    }
 }
 
 /// Why a sensor configuration was refused.
@@ -153,11 +176,26 @@ pub enum SensorError {
         value: f64,
         why: &'static str,
     },
+    #[error(
+        "GEOSTAR (rdss): {failed} of {attempted} fixes failed, leaving {left}, fewer than 2 \
+         (first at t = {first_t_s} s: {first_reason}); move geo.lat_deg away from the equator \
+         or check geostar.satellite_lon_deg and the station"
+    )]
+    TooFewFixes {
+        failed: usize,
+        attempted: usize,
+        left: usize,
+        first_t_s: f64,
+        first_reason: String,
+    },
 }
 
 /// ChaCha8 stream numbers, one per random part (common random numbers across sweeps).
 const STREAM_IMU_RANDOM: [u64; 3] = [0x1001, 0x1002, 0x1003];
+/// GEOSTAR: x and y noise (`position`), or ρ1 and ρ2 noise (`rdss`).
 const STREAM_GEOSTAR: [u64; 2] = [0x2001, 0x2002];
+/// RDSS satellite ephemeris errors: six normals drawn once.
+const STREAM_EPHEMERIS: u64 = 0x2003;
 const STREAM_ALTIMETER: u64 = 0x3001;
 
 fn rng_for(seed: u64, stream: u64) -> ChaCha8Rng {
@@ -197,7 +235,8 @@ pub fn sample_times_s(duration_s: f64, rate_hz: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Simulates the IMU, GEOSTAR and altimeter along the true track (MODEL.md §4).
+/// Simulates the IMU, GEOSTAR (`position` model) and altimeter along the true track
+/// (MODEL.md §4).
 ///
 /// Deterministic in `seed`; see the module docs for the stream layout.
 pub fn simulate(
@@ -206,6 +245,20 @@ pub fn simulate(
     imu: &ImuConfig,
     geostar: &GeostarConfig,
     alt: &AltimeterConfig,
+    seed: u64,
+) -> Result<NavLog, SensorError> {
+    simulate_with(truth, duration_s, imu, geostar, alt, None, seed)
+}
+
+/// [`simulate`] with the GEOSTAR model chosen: `rdss = None` is the `position` model,
+/// `Some(config)` the two-satellite RDSS ([`rdss`]), which ignores `geostar.variance_m2`.
+pub fn simulate_with(
+    truth: &TrueTrajectory,
+    duration_s: f64,
+    imu: &ImuConfig,
+    geostar: &GeostarConfig,
+    alt: &AltimeterConfig,
+    rdss_config: Option<&rdss::RdssConfig>,
     seed: u64,
 ) -> Result<NavLog, SensorError> {
     positive("platform.duration_s", duration_s)?;
@@ -271,31 +324,86 @@ pub fn simulate(
         })
         .collect();
 
-    // GEOSTAR: truth x, y + white noise, one stream per axis.
-    let geostar_t_s = sample_times_s(duration_s, geostar.rate_hz);
-    let std_g_m = geostar.variance_m2.sqrt();
-    let mut rng_gx = rng_for(seed, STREAM_GEOSTAR[0]);
-    let mut rng_gy = rng_for(seed, STREAM_GEOSTAR[1]);
-    let geostar_xy_m = geostar_t_s
-        .iter()
-        .map(|&t| {
-            let p = truth.position_m(t);
-            let wx: f64 = StandardNormal.sample(&mut rng_gx);
-            let wy: f64 = StandardNormal.sample(&mut rng_gy);
-            [p[0] + std_g_m * wx, p[1] + std_g_m * wy]
-        })
-        .collect();
-
     // Altimeter: truth z + white noise.
     let altimeter_t_s = sample_times_s(duration_s, alt.rate_hz);
     let mut rng_alt = rng_for(seed, STREAM_ALTIMETER);
-    let altimeter_z_m = altimeter_t_s
+    let altimeter_error_m: Vec<f64> = altimeter_t_s
         .iter()
-        .map(|&t| {
+        .map(|_| {
             let w: f64 = StandardNormal.sample(&mut rng_alt);
-            truth.position_m(t)[2] + alt.std_m * w
+            alt.std_m * w
         })
         .collect();
+    let altimeter_z_m = altimeter_t_s
+        .iter()
+        .zip(&altimeter_error_m)
+        .map(|(&t, e)| truth.position_m(t)[2] + e)
+        .collect();
+
+    // GEOSTAR: one stream per axis (position) or per measured path (rdss).
+    let mut geostar_t_s = sample_times_s(duration_s, geostar.rate_hz);
+    let mut rng_g = STREAM_GEOSTAR.map(|s| rng_for(seed, s));
+    let mut normals = || -> [f64; 2] {
+        let [a, b] = &mut rng_g;
+        [StandardNormal.sample(a), StandardNormal.sample(b)]
+    };
+    let (geostar_xy_m, rdss_log) = match rdss_config {
+        None => {
+            let std_g_m = geostar.variance_m2.sqrt();
+            let xy = geostar_t_s
+                .iter()
+                .map(|&t| {
+                    let p = truth.position_m(t);
+                    let [wx, wy] = normals();
+                    [p[0] + std_g_m * wx, p[1] + std_g_m * wy]
+                })
+                .collect();
+            (xy, None)
+        }
+        Some(cfg) => {
+            non_negative("geostar.range_std_m", cfg.range_std_m)?;
+            non_negative("geostar.ephemeris_std_m", cfg.ephemeris_std_m)?;
+            let mut rng_e = rng_for(seed, STREAM_EPHEMERIS);
+            let ephemeris_error_m: [[f64; 3]; 2] = std::array::from_fn(|_| {
+                std::array::from_fn(|_| {
+                    let w: f64 = StandardNormal.sample(&mut rng_e);
+                    cfg.ephemeris_std_m * w
+                })
+            });
+            // The altimeter error of the altimeter epoch nearest each fix (rdss module docs).
+            let last_alt = altimeter_error_m.len().saturating_sub(1);
+            let epochs: Vec<rdss::Epoch> = geostar_t_s
+                .iter()
+                .map(|&t| rdss::Epoch {
+                    t_s: t,
+                    true_local_m: truth.position_m(t),
+                    range_noise: normals(),
+                    altimeter_error_m: altimeter_error_m
+                        .get(((t * alt.rate_hz).round() as usize).min(last_alt))
+                        .copied()
+                        .unwrap_or(0.0),
+                })
+                .collect();
+            let (t_kept, xy, log) =
+                rdss::simulate_fixes(cfg, alt.std_m, ephemeris_error_m, &epochs);
+            if xy.len() < 2 {
+                let (first_t_s, first_reason) = log
+                    .failed
+                    .first()
+                    .map(|f| (f.t_s, f.reason.clone()))
+                    .unwrap_or((0.0, "no epochs".to_string()));
+                return Err(SensorError::TooFewFixes {
+                    failed: log.failed.len(),
+                    attempted: log.attempted,
+                    left: xy.len(),
+                    first_t_s,
+                    first_reason,
+                });
+            }
+            geostar_t_s = t_kept;
+            (xy, Some(log))
+        }
+    };
 
     Ok(NavLog {
         imu: Track {
@@ -306,7 +414,82 @@ pub fn simulate(
         geostar_xy_m,
         altimeter_t_s,
         altimeter_z_m,
+        rdss: rdss_log,
     })
+}
+
+/// GEOSTAR's fixes against the truth and against their predicted error: what the report and
+/// `sarmoco nav` print next to the strategies' navigation errors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeostarSummary {
+    /// `"position"` or `"rdss"`.
+    pub model: &'static str,
+    /// Predicted 1σ per local axis x, y over the flight, m: `sqrt(variance_m2)` for
+    /// `position`, `sqrt(mean predicted variance)` for `rdss`.
+    pub predicted_std_m: [f64; 2],
+    /// Predicted x–y correlation coefficient (0 for `position`).
+    pub predicted_correlation: f64,
+    /// Measured RMS error of the fixes per axis against the true antenna at the fix epochs, m.
+    pub rms_error_m: [f64; 2],
+    /// Measured x–y correlation coefficient of the fix errors (NaN when an axis has no error).
+    pub measured_correlation: f64,
+    /// Fixes kept, and the dropped ones with their reason (`rdss` only).
+    pub fixes: usize,
+    pub failed: Vec<rdss::FailedFix>,
+    /// Per kept fix: time, error x, y (m) and predicted 1σ x, y (m), for the figure.
+    pub t_s: Vec<f64>,
+    pub error_m: Vec<[f64; 2]>,
+    pub sigma_m: Vec<[f64; 2]>,
+}
+
+impl GeostarSummary {
+    /// Compares the log's fixes with the true track. Only reporting reads this: no strategy
+    /// sees the truth through it.
+    pub fn new(nav: &NavLog, geostar: &GeostarConfig, truth: &TrueTrajectory) -> Self {
+        let error_m: Vec<[f64; 2]> = nav
+            .geostar_t_s
+            .iter()
+            .zip(&nav.geostar_xy_m)
+            .map(|(&t, xy)| {
+                let p = truth.position_m(t);
+                [xy[0] - p[0], xy[1] - p[1]]
+            })
+            .collect();
+        let n = error_m.len().max(1) as f64;
+        let rms_error_m: [f64; 2] =
+            std::array::from_fn(|a| (error_m.iter().map(|e| e[a] * e[a]).sum::<f64>() / n).sqrt());
+        let measured_correlation = error_m.iter().map(|e| e[0] * e[1]).sum::<f64>()
+            / n
+            / (rms_error_m[0] * rms_error_m[1]);
+        let (model, predicted_std_m, predicted_correlation, sigma_m, failed) = match &nav.rdss {
+            None => {
+                let s = geostar.variance_m2.sqrt();
+                ("position", [s, s], 0.0, vec![[s, s]; error_m.len()], vec![])
+            }
+            Some(r) => (
+                "rdss",
+                r.predicted_std_m(),
+                r.predicted_correlation(),
+                r.predicted_cov_m2
+                    .iter()
+                    .map(|c| [c[0][0].sqrt(), c[1][1].sqrt()])
+                    .collect(),
+                r.failed.clone(),
+            ),
+        };
+        Self {
+            model,
+            predicted_std_m,
+            predicted_correlation,
+            rms_error_m,
+            measured_correlation,
+            fixes: error_m.len(),
+            failed,
+            t_s: nav.geostar_t_s.clone(),
+            error_m,
+            sigma_m,
+        }
+    }
 }
 
 #[cfg(test)]
