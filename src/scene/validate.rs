@@ -731,8 +731,9 @@ fn validate_rdss(
 pub const RDSS_DEFAULT_ORIGIN: [f64; 3] = [39.0, 116.0, 0.0];
 /// `geo.heading_deg` default: flying east, so y (left of the heading) is north.
 pub const RDSS_DEFAULT_HEADING_DEG: f64 = 90.0;
-/// `geostar.range_std_m` default, m.
-pub const RDSS_DEFAULT_RANGE_STD_M: f64 = 5.0;
+/// `geostar.range_std_m` default, m: at the default geometry the horizontal fix error is
+/// then ≈ 20 m 1σ (RMS of the x and y 1σ), as Beidou-1's.
+pub const RDSS_DEFAULT_RANGE_STD_M: f64 = 18.0;
 
 fn validate_targets(scene: &Scene, raw: &[RawTarget]) -> Result<Vec<Target>, SceneError> {
     let track_end_m = scene.platform.speed_mps * (scene.n_pulses() - 1) as f64 / scene.radar.prf_hz;
