@@ -57,13 +57,13 @@
 //!
 //! ## References
 //! - Seed paper (MODEL.md §1), §2 and eq. 2.
-//! - Tan Shusen, "Development and thought of compass navigation satellite system", 2008; and
-//!   Kaplan & Hegarty, *Understanding GPS*, 2nd ed., §1 (RDSS principle).
+//! - Zellner, "An efficient method of estimating seemingly unrelated regressions", JASA 57,
+//!   1962: with identical regressors per axis, GLS over the correlated x, y errors equals
+//!   per-axis least squares, so the per-axis fusions lose nothing by ignoring the correlation.
 //! - Nocedal & Wright, *Numerical Optimization*, 2nd ed., §10.3 (Gauss-Newton).
 
 use crate::geodesy::{
-    Geodetic, LocalFrame, ecef_to_geodetic, ellipsoidal_height_m, geodetic_to_ecef,
-    geostationary_radius_m, up_vector,
+    Geodetic, LocalFrame, ellipsoidal_height_m, geodetic_to_ecef, geostationary_radius_m, up_vector,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -401,11 +401,6 @@ pub fn satellite_elevations_deg(cfg_satellite_lon_deg: [f64; 2], from: Geodetic)
         let (s, c) = lon.to_radians().sin_cos();
         crate::geodesy::elevation_deg(&p, &Vector3::new(r * c, r * s, 0.0))
     })
-}
-
-/// Geodetic latitude of an ECEF point, degrees (re-exported for tests of the mirror solution).
-pub fn latitude_deg(u: &Vector3<f64>) -> f64 {
-    ecef_to_geodetic(u).lat_deg
 }
 
 #[cfg(test)]
