@@ -178,7 +178,7 @@ pub fn solve_fix(
     let mut last_step_m = f64::INFINITY;
     for it in 1..=MAX_ITERATIONS {
         let condition = geometry.condition(&u);
-        if !(condition <= MAX_CONDITION) {
+        if condition.is_nan() || condition > MAX_CONDITION {
             return Err(FixError::NearSingular {
                 condition,
                 max: MAX_CONDITION,
