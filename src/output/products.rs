@@ -164,11 +164,31 @@ pub fn write_nav_logs(dir: &Path, nav: &NavLog) -> Result<(), OutputError> {
     write_track_csv(&dir.join(IMU_CSV), &nav.imu)?;
     let gx: Vec<f64> = nav.geostar_xy_m.iter().map(|p| p[0]).collect();
     let gy: Vec<f64> = nav.geostar_xy_m.iter().map(|p| p[1]).collect();
-    write_csv(
-        &dir.join(GEOSTAR_CSV),
-        &["t_s", "x_m", "y_m"],
-        &[&nav.geostar_t_s, &gx, &gy],
-    )?;
+    match &nav.rdss {
+        None => write_csv(
+            &dir.join(GEOSTAR_CSV),
+            &["t_s", "x_m", "y_m"],
+            &[&nav.geostar_t_s, &gx, &gy],
+        )?,
+        // RDSS fixes carry their predicted covariance: the Kalman/RTS strategy weighs them by it.
+        Some(r) => {
+            let cov = |a: usize, b: usize| -> Vec<f64> {
+                r.predicted_cov_m2.iter().map(|c| c[a][b]).collect()
+            };
+            write_csv(
+                &dir.join(GEOSTAR_CSV),
+                &GEOSTAR_RDSS_COLUMNS,
+                &[
+                    &nav.geostar_t_s,
+                    &gx,
+                    &gy,
+                    &cov(0, 0),
+                    &cov(0, 1),
+                    &cov(1, 1),
+                ],
+            )?
+        }
+    }
     write_csv(
         &dir.join(ALTIMETER_CSV),
         &["t_s", "z_m"],
@@ -178,15 +198,50 @@ pub fn write_nav_logs(dir: &Path, nav: &NavLog) -> Result<(), OutputError> {
 
 pub fn read_nav_logs(dir: &Path) -> Result<NavLog, ProductError> {
     let imu = read_track_csv(&dir.join(IMU_CSV))?;
-    let g = read_csv(&dir.join(GEOSTAR_CSV), &["t_s", "x_m", "y_m"])?;
+    let geostar_path = dir.join(GEOSTAR_CSV);
+    let rdss = csv_has_column(&geostar_path, "cov_xx_m2");
+    let g = if rdss {
+        read_csv(&geostar_path, &GEOSTAR_RDSS_COLUMNS)?
+    } else {
+        read_csv(&geostar_path, &["t_s", "x_m", "y_m"])?
+    };
     let a = read_csv(&dir.join(ALTIMETER_CSV), &["t_s", "z_m"])?;
+    let n = g[0].len();
     Ok(NavLog {
         imu,
-        geostar_xy_m: (0..g[0].len()).map(|i| [g[1][i], g[2][i]]).collect(),
+        geostar_xy_m: (0..n).map(|i| [g[1][i], g[2][i]]).collect(),
         geostar_t_s: g[0].clone(),
         altimeter_t_s: a[0].clone(),
         altimeter_z_m: a[1].clone(),
+        // The log keeps what the strategies read (the fixes' covariance); the truth diagnostics
+        // and the dropped fixes stay with the simulation's own report.
+        rdss: rdss.then(|| crate::sensors::rdss::RdssLog {
+            predicted_cov_m2: (0..n)
+                .map(|i| [[g[3][i], g[4][i]], [g[4][i], g[5][i]]])
+                .collect(),
+            fix_error_m: Vec::new(),
+            failed: Vec::new(),
+            attempted: n,
+            max_iterations: 0,
+        }),
     })
+}
+
+/// `geostar.csv` for `geostar.model = "rdss"`: the fixes and their predicted covariance.
+const GEOSTAR_RDSS_COLUMNS: [&str; 6] =
+    ["t_s", "x_m", "y_m", "cov_xx_m2", "cov_xy_m2", "cov_yy_m2"];
+
+/// Whether the CSV's header row names `column` (false for an unreadable file: the read that
+/// follows reports it).
+fn csv_has_column(path: &Path, column: &str) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| !l.trim().is_empty() && !l.starts_with('#'))
+                .map(|h| h.split(',').any(|n| n.trim() == column))
+        })
+        .unwrap_or(false)
 }
 
 pub const RAW_NPY: &str = "raw.npy";
