@@ -8,13 +8,13 @@
 //!
 //! Run: `cargo bench --bench focus` (about 3 minutes); compare the medians within one run.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
 use num_complex::Complex32;
 use rustfft::FftPlanner;
 use sarmoco::echo;
 use sarmoco::focus::fft::fft_rows;
 use sarmoco::focus::{range_compression, range_doppler};
-use sarmoco::moco::{self, MocoGeometry};
+use sarmoco::moco::MocoGeometry;
 use sarmoco::pipeline;
 use sarmoco::scene::{self, Scene};
 use std::hint::black_box;
@@ -92,24 +92,33 @@ fn bench_range_doppler(c: &mut Criterion) {
             ))
         })
     });
+    // What `pipeline::run` does per strategy, after the shared echo: range compression in the
+    // echo's own buffer (the raw copy is made outside the timed part, as the pipeline owns its
+    // echo), then both MoCo steps, RCMC and azimuth compression, with the focuser's workspace
+    // reused from call to call as it is across strategies.
     g.bench_function("focus", |b| {
         let mut planner = FftPlanner::new();
-        b.iter(|| {
-            let mut spectrum = range_compression::compress(
-                &raw,
-                &scene.radar,
-                &scene.processing.range_window,
-                scene.processing.range_filter,
-                &mut planner,
-            );
-            moco::first_order(&mut spectrum, &geometry);
-            black_box(range_doppler::focus(
-                spectrum,
-                &scene,
-                Some(&geometry),
-                &mut planner,
-            ))
-        })
+        let mut workspace = range_doppler::FocusWorkspace::default();
+        b.iter_batched(
+            || raw.clone(),
+            |raw| {
+                let spectrum = range_compression::compress_owned(
+                    raw,
+                    &scene.radar,
+                    &scene.processing.range_window,
+                    scene.processing.range_filter,
+                    &mut planner,
+                );
+                black_box(range_doppler::focus_estimated(
+                    &spectrum,
+                    &scene,
+                    Some(&geometry),
+                    &mut workspace,
+                    &mut planner,
+                ))
+            },
+            BatchSize::LargeInput,
+        )
     });
     // The FFT passes the focus makes: range forward (compression), azimuth forward over every
     // range-frequency row, range inverse, then on the kept swath rows the second-order pair

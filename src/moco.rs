@@ -23,7 +23,7 @@
 //! not resampled out.
 
 use crate::focus::fft::bin_frequency_hz;
-use crate::focus::phasor::cis;
+use crate::focus::phasor::rotate;
 use crate::focus::range_compression::RangeSpectrum;
 use crate::scene::{C_MPS, Scene};
 use num_complex::Complex32;
@@ -118,16 +118,48 @@ pub fn first_order(spectrum: &mut RangeSpectrum, geometry: &MocoGeometry) {
         .data
         .par_chunks_mut(n_rg)
         .enumerate()
-        .for_each(|(k, row)| {
-            let dr = geometry.reference_los_error_m(k);
-            if dr == 0.0 {
-                return;
+        .for_each_init(
+            || vec![0.0f64; n_rg],
+            |phases, (k, row)| {
+                let dr = geometry.reference_los_error_m(k);
+                if dr == 0.0 {
+                    return;
+                }
+                let k_rad_per_hz = 4.0 * PI * dr / C_MPS;
+                for (p, f) in phases.iter_mut().zip(&freqs) {
+                    *p = k_rad_per_hz * f;
+                }
+                rotate(row, phases);
+            },
+        );
+}
+
+/// First-order MoCo on range spectra laid out `[f_τ][t]` (the range-Doppler focuser's
+/// transposed array, `n_rg` rows of one pulse per column): the same phase as [`first_order`].
+pub fn first_order_transposed(
+    data: &mut [Complex32],
+    n_rg: usize,
+    sample_rate_hz: f64,
+    geometry: &MocoGeometry,
+) {
+    let n_az = geometry.estimated_m.len();
+    assert_eq!(
+        data.len(),
+        n_az * n_rg,
+        "moco: the estimated track has {n_az} positions, the data {} pulses",
+        data.len() / n_rg.max(1)
+    );
+    data.par_chunks_mut(n_az).enumerate().for_each_init(
+        || vec![0.0f64; n_az],
+        |phases, (j, row)| {
+            let f_hz = geometry.carrier_hz + bin_frequency_hz(j, n_rg, sample_rate_hz);
+            let rad_per_m = 4.0 * PI * f_hz / C_MPS;
+            for (p, &dr) in phases.iter_mut().zip(&geometry.reference_los_m) {
+                *p = rad_per_m * dr;
             }
-            let k_rad_per_hz = 4.0 * PI * dr / C_MPS;
-            for (s, f) in row.iter_mut().zip(&freqs) {
-                *s *= cis(k_rad_per_hz * f);
-            }
-        });
+            rotate(row, phases);
+        },
+    );
 }
 
 /// Second-order MoCo phase: `+4π [Δr(t_k; r) − Δr_ref(t_k)] / λ` for a range bin at `r_m`.
@@ -135,27 +167,65 @@ pub fn first_order(spectrum: &mut RangeSpectrum, geometry: &MocoGeometry) {
 /// For the broadside ground target `T(r) = (x_nom, g, 0)`, `g = sqrt(r² − H²)`, the estimated
 /// range is `|P̂ − T|² = r² + A_k − 2 ŷ_k g` with `A_k = (x̂ − x_nom)² + ŷ² + ẑ² − H²`, so one
 /// square root per sample gives `Δr` exactly (the same value as [`los_error_m`]).
-pub struct SecondOrder<'a> {
-    pub geometry: &'a MocoGeometry,
+pub struct SecondOrder {
+    carrier_hz: f64,
+    altitude_m: f64,
+    /// `A_k`, `ŷ_k` and `Δr_ref(t_k)` per pulse, laid out for a vectorised loop.
+    offset_m2: Vec<f64>,
+    cross_m: Vec<f64>,
+    reference_los_m: Vec<f64>,
 }
 
-impl SecondOrder<'_> {
+impl SecondOrder {
+    pub fn new(g: &MocoGeometry) -> Self {
+        let h2 = g.altitude_m * g.altitude_m;
+        let offset_m2 = (0..g.estimated_m.len())
+            .map(|k| {
+                let p = &g.estimated_m[k];
+                let dx = p[0] - g.speed_mps * k as f64 / g.prf_hz;
+                dx * dx + p[1] * p[1] + p[2] * p[2] - h2
+            })
+            .collect();
+        Self {
+            carrier_hz: g.carrier_hz,
+            altitude_m: g.altitude_m,
+            offset_m2,
+            cross_m: g.estimated_m.iter().map(|p| p[1]).collect(),
+            reference_los_m: g.reference_los_m.clone(),
+        }
+    }
+
     /// Multiplies one range bin's azimuth-time series (`series[k]` for pulse `k`) by the
     /// second-order correction for slant range `r_m`.
     pub fn apply(&self, series: &mut [Complex32], r_m: f64) {
-        let g = self.geometry;
-        let scale = 4.0 * PI * g.carrier_hz / C_MPS;
-        let ground_m = (r_m * r_m - g.altitude_m * g.altitude_m).max(0.0).sqrt();
-        let r2 = ground_m * ground_m + g.altitude_m * g.altitude_m;
+        let mut phases = vec![0.0; series.len()];
+        self.apply_with(series, r_m, &mut phases);
+    }
+
+    /// [`Self::apply`] with a caller's buffer for the phases (`series.len()` long).
+    pub fn apply_with(&self, series: &mut [Complex32], r_m: f64, phases: &mut [f64]) {
+        assert_eq!(
+            series.len(),
+            self.offset_m2.len(),
+            "moco: the series has {} pulses, the track {}",
+            series.len(),
+            self.offset_m2.len()
+        );
+        let scale = 4.0 * PI * self.carrier_hz / C_MPS;
+        let h = self.altitude_m;
+        let ground_m = (r_m * r_m - h * h).max(0.0).sqrt();
+        let r2 = ground_m * ground_m + h * h;
         let r = r2.sqrt();
-        for (k, s) in series.iter_mut().enumerate() {
-            let p = &g.estimated_m[k];
-            let dx = p[0] - g.speed_mps * k as f64 / g.prf_hz;
-            let a = dx * dx + p[1] * p[1] + p[2] * p[2] - g.altitude_m * g.altitude_m;
-            let los_m = (r2 + a - 2.0 * p[1] * ground_m).max(0.0).sqrt() - r;
-            let residual_m = los_m - g.reference_los_m[k];
-            *s *= cis(scale * residual_m);
+        for (((p, &a), &y), &reference) in phases
+            .iter_mut()
+            .zip(&self.offset_m2)
+            .zip(&self.cross_m)
+            .zip(&self.reference_los_m)
+        {
+            let los_m = (r2 + a - 2.0 * y * ground_m).max(0.0).sqrt() - r;
+            *p = scale * (los_m - reference);
         }
+        rotate(series, phases);
     }
 }
 
@@ -190,7 +260,7 @@ mod tests {
         g.reference_los_m = (0..64).map(|k| g.los_error_m(k, r_ref)).collect();
         let r = 8_900.0;
         let mut series = vec![Complex32::new(1.0, 0.0); 64];
-        SecondOrder { geometry: &g }.apply(&mut series, r);
+        SecondOrder::new(&g).apply(&mut series, r);
         let scale = 4.0 * PI * f0 / C_MPS;
         for (k, s) in series.iter().enumerate() {
             let want = scale * (g.los_error_m(k, r) - g.reference_los_error_m(k));

@@ -16,9 +16,9 @@ use crate::autofocus::{self, AutofocusReport};
 use crate::echo;
 use crate::focus::{Slc, backprojection, range_compression, range_doppler};
 use crate::fusion::{self, EstimatedTrack, NavRms, Strategy};
-use crate::moco::{self, MocoGeometry};
+use crate::moco::MocoGeometry;
 use crate::quality::{self, ExpectedTarget, Measurement, QualityConfig, Theory};
-use crate::scene::{Focuser, MocoOrder, Scene};
+use crate::scene::{Focuser, Scene};
 use crate::sensors::{self, NavLog};
 use crate::strategy::StrategySpec;
 use crate::trajectory::{self, Track, TrueTrajectory};
@@ -260,14 +260,13 @@ pub fn run(
     progress.stage(2, total, "range compression");
     let t = Instant::now();
     let mut planner = FftPlanner::new();
-    let spectrum = range_compression::compress(
-        &raw,
+    let spectrum = range_compression::compress_owned(
+        raw,
         &scene.radar,
         &scene.processing.range_window,
         scene.processing.range_filter,
         &mut planner,
     );
-    drop(raw);
     add_time("range_compression", t);
 
     progress.stage(3, total, "navigation");
@@ -279,6 +278,7 @@ pub fn run(
     let expected = expected_targets(scene);
     let qconfig = quality_config(scene);
     let mut outcomes = Vec::with_capacity(parsed.len());
+    let mut workspace = range_doppler::FocusWorkspace::default();
     for (i, (name, spec)) in strategies.iter().zip(&parsed).enumerate() {
         progress.stage(4 + i, total, name);
         let t = Instant::now();
@@ -291,16 +291,17 @@ pub fn run(
             Focuser::RangeDoppler => {
                 let t = Instant::now();
                 let geometry = MocoGeometry::new(scene, estimate.track.position_m.clone());
-                let compensate = scene.processing.moco != MocoOrder::None && !geometry.is_nominal();
-                let mut compensated = spectrum.clone();
-                if compensate {
-                    moco::first_order(&mut compensated, &geometry);
-                }
                 add_time("moco", t);
+                // Both MoCo steps run inside the focuser, on its transposed copy of the
+                // shared spectra; their time is part of `focus`.
                 let t = Instant::now();
-                let second =
-                    (compensate && scene.processing.moco == MocoOrder::Second).then_some(&geometry);
-                let slc = range_doppler::focus(compensated, scene, second, &mut planner);
+                let slc = range_doppler::focus_estimated(
+                    &spectrum,
+                    scene,
+                    Some(&geometry),
+                    &mut workspace,
+                    &mut planner,
+                );
                 add_time("focus", t);
                 slc
             }

@@ -105,10 +105,21 @@ pub fn compress(
     range_filter: RangeFilter,
     planner: &mut FftPlanner<f32>,
 ) -> RangeSpectrum {
+    compress_owned(echo.clone(), radar, window, range_filter, planner)
+}
+
+/// [`compress`] in the raw echo's own buffer, for a caller that has no further use for it.
+pub fn compress_owned(
+    echo: RawEcho,
+    radar: &Radar,
+    window: &Window,
+    range_filter: RangeFilter,
+    planner: &mut FftPlanner<f32>,
+) -> RangeSpectrum {
     let grid = echo.grid;
     let filter = matched_filter(radar, window, range_filter, &grid, planner);
     let fft = FftPair::new(planner, grid.n_rg);
-    let mut data = echo.data.clone();
+    let mut data = echo.data;
     fft_rows(&mut data, &fft.forward);
     data.par_chunks_mut(grid.n_rg).for_each(|row| {
         for (s, h) in row.iter_mut().zip(&filter) {

@@ -1,9 +1,10 @@
 //! # Range-Doppler algorithm
 //!
-//! Cumming & Wong ch. 6, with the steps of MODEL.md §7, on data that are already range
-//! compressed and first-order motion compensated (in the range-frequency domain):
+//! Cumming & Wong ch. 6, with the steps of MODEL.md §7, on range-compressed spectra (shared by
+//! every strategy and only read here):
 //!
-//! 1. azimuth FFT → 2-D frequency domain;
+//! 1. transpose to `[f_τ][t]`, first-order MoCo along each range-frequency row (MODEL.md §6,
+//!    [`crate::moco::first_order_transposed`]), azimuth FFT → 2-D frequency domain;
 //! 2. in the 2-D frequency domain, where both cost no extra FFT pair:
 //!    - SRC (C&W eq. 6.22, MODEL.md §7 step 4) at the reference range: multiply by
 //!      `exp(−jπ f_τ² / K_src)`, `K_src = 2 v² f0³ D³ / (c R_ref f_η²)`;
@@ -26,16 +27,19 @@
 //! Only the range bins inside `[near_range_m, far_range_m]` are carried from step 5 on, and they
 //! form the image: the zero-Doppler grid of MODEL.md §2, row `k` at `x = v t_k`.
 //!
+//! Every phase factor is applied a row at a time through [`super::phasor::rotate`] (phases in
+//! f64, vectorised); the buffers live in a [`FocusWorkspace`] reused across calls.
+//!
 //! Assumptions: broadside geometry (zero Doppler centroid), Doppler band within the PRF, the
 //! stop-and-go model, SRC range-invariant (its QPE is about 0.02 rad at 150 MHz broadside).
 
 use super::fft::{FftPair, bin_frequency_hz, fft_rows, transpose, transpose_columns};
-use super::phasor::cis;
+use super::phasor::rotate;
 use super::range_compression::RangeSpectrum;
 use super::rcmc::SincInterpolator;
 use super::{ImageGrid, Slc};
 use crate::moco::{MocoGeometry, SecondOrder};
-use crate::scene::{C_MPS, Scene};
+use crate::scene::{C_MPS, MocoOrder, Scene};
 use num_complex::Complex32;
 use rayon::prelude::*;
 use rustfft::FftPlanner;
@@ -58,12 +62,56 @@ pub fn swath_columns(scene: &Scene, n_rg: usize, tau0_s: f64, fs_hz: f64) -> (us
     (first, last)
 }
 
+/// Buffers the focuser reuses from one call to the next: with several strategies (or a sweep)
+/// only the first call pays for touching fresh memory.
+#[derive(Debug, Default)]
+pub struct FocusWorkspace {
+    /// `n_az · n_rg` samples: `[f_τ][t]`, then the kept `[r][f_η]` rows.
+    spectra: Vec<Complex32>,
+}
+
 /// Focuses first-order-compensated range spectra into a zero-Doppler SLC.
 /// `second_order` carries the estimated track when second-order MoCo is wanted.
 pub fn focus(
     spectrum: RangeSpectrum,
     scene: &Scene,
     second_order: Option<&MocoGeometry>,
+    planner: &mut FftPlanner<f32>,
+) -> Slc {
+    let mut workspace = FocusWorkspace::default();
+    focus_core(
+        &spectrum,
+        scene,
+        None,
+        second_order,
+        &mut workspace,
+        planner,
+    )
+}
+
+/// Focuses the shared range spectra along an estimated track (MODEL.md §6–7): first-order
+/// MoCo (unless `processing.moco = "none"`), then, for `"second"`, second-order MoCo inside the
+/// focuser. `None`, or a track equal to the nominal one, focuses with no MoCo. The spectra are
+/// only read, so every strategy can focus the same range compression.
+pub fn focus_estimated(
+    spectrum: &RangeSpectrum,
+    scene: &Scene,
+    estimate: Option<&MocoGeometry>,
+    workspace: &mut FocusWorkspace,
+    planner: &mut FftPlanner<f32>,
+) -> Slc {
+    let order = scene.processing.moco;
+    let geometry = estimate.filter(|g| order != MocoOrder::None && !g.is_nominal());
+    let second = geometry.filter(|_| order == MocoOrder::Second);
+    focus_core(spectrum, scene, geometry, second, workspace, planner)
+}
+
+fn focus_core(
+    spectrum: &RangeSpectrum,
+    scene: &Scene,
+    first_order: Option<&MocoGeometry>,
+    second_order: Option<&MocoGeometry>,
+    workspace: &mut FocusWorkspace,
     planner: &mut FftPlanner<f32>,
 ) -> Slc {
     let grid = spectrum.grid;
@@ -82,11 +130,16 @@ pub fn focus(
         .map(|&f| migration_factor(f, lambda, v))
         .collect();
 
-    // 1. Azimuth FFT, on [f_τ][t] rows.
-    let mut data = spectrum.data;
-    let mut buf = vec![Complex32::new(0.0, 0.0); n_az * n_rg];
-    transpose(&data, &mut buf, n_az, n_rg);
+    // 1. Azimuth FFT, on [f_τ][t] rows, after first-order MoCo: row j (range frequency
+    //    f0 + f_τ) times exp(+j4π (f0 + f_τ) Δr_ref(t_k) / c) along pulses k (MODEL.md §6).
+    let mut buf = std::mem::take(&mut workspace.spectra);
+    buf.resize(n_az * n_rg, Complex32::new(0.0, 0.0));
+    transpose(&spectrum.data, &mut buf, n_az, n_rg);
+    if let Some(g) = first_order {
+        crate::moco::first_order_transposed(&mut buf, n_rg, fs, g);
+    }
     fft_rows(&mut buf, &az.forward);
+    let mut data = vec![Complex32::new(0.0, 0.0); n_az * n_rg];
 
     // 2. SRC, 1/K_src = c R_ref f_η² / (2 v² f0³ D³), and the bulk RCMC at R_ref, together:
     //    phase(f_τ, f_η) = 2π f_τ τ_bulk(f_η) − π f_τ² / K_src(f_η), coefficients per column.
@@ -105,13 +158,17 @@ pub fn focus(
             None => (0.0, 0.0),
         })
         .collect();
-    buf.par_chunks_mut(n_az).enumerate().for_each(|(j, row)| {
-        let f_tau = bin_frequency_hz(j, n_rg, fs);
-        let f_tau2 = f_tau * f_tau;
-        for (s, &(linear, quadratic)) in row.iter_mut().zip(&coefficients) {
-            *s *= cis(linear * f_tau - quadratic * f_tau2);
-        }
-    });
+    buf.par_chunks_mut(n_az).enumerate().for_each_init(
+        || vec![0.0f64; n_az],
+        |phases, (j, row)| {
+            let f_tau = bin_frequency_hz(j, n_rg, fs);
+            let f_tau2 = f_tau * f_tau;
+            for (p, &(linear, quadratic)) in phases.iter_mut().zip(&coefficients) {
+                *p = linear * f_tau - quadratic * f_tau2;
+            }
+            rotate(row, phases);
+        },
+    );
 
     // 3. Range IFFT, on [f_η][f_τ] rows, scaled 1/n_rg.
     transpose(&buf, &mut data, n_rg, n_az);
@@ -119,84 +176,106 @@ pub fn focus(
     let rg_scale = 1.0 / n_rg as f32;
 
     // 4. Differential RCMC: output bin j takes the input at j + (r_j − R_ref)(1/D − 1) / Δr.
+    //    Only the swath's range bins are carried from here on, and they form the image.
+    let (first, last) = swath_columns(scene, n_rg, grid.fast_time_start_s, fs);
+    let n_keep = last - first + 1;
     let interp = SincInterpolator::new(scene.processing.rcmc_taps);
     let dr = C_MPS / (2.0 * fs);
     let r_of = |j: usize| 0.5 * C_MPS * (grid.fast_time_start_s + j as f64 / fs);
-    buf.par_chunks_mut(n_rg)
-        .zip(data.par_chunks(n_rg))
-        .enumerate()
-        .for_each(|(b, (out, row))| {
+    // In place, row by row through a copy: output bin i of row b goes to column i, so the
+    //    kept bins are the first n_keep columns of the [f_η][f_τ] array.
+    data.par_chunks_mut(n_rg).enumerate().for_each_init(
+        || vec![Complex32::new(0.0, 0.0); n_rg],
+        |input, (b, row)| {
             let Some(d) = d_of[b] else {
-                out.iter_mut().for_each(|s| *s = Complex32::new(0.0, 0.0));
+                row[..n_keep].fill(Complex32::new(0.0, 0.0));
                 return;
             };
+            input.copy_from_slice(row);
             // pos(j) = j + (r_j − R_ref)(1/D − 1)/Δr is affine in j.
             let stretch = 1.0 / d - 1.0;
             let slope = 1.0 + stretch;
             let offset = (r_of(0) - r_ref) * stretch / dr;
-            for (j, o) in out.iter_mut().enumerate() {
-                let pos = j as f64 * slope + offset;
-                *o = interp.interpolate(row, pos) * rg_scale;
-            }
-        });
+            let start = first as f64 * slope + offset;
+            interp.resample_affine(input, start, slope, rg_scale, &mut row[..n_keep]);
+        },
+    );
 
-    // 5–7 on the swath's range bins only, as [r][f_η] rows.
-    let (first, last) = swath_columns(scene, n_rg, grid.fast_time_start_s, fs);
-    let n_keep = last - first + 1;
-    drop(data);
-    let mut kept = vec![Complex32::new(0.0, 0.0); n_keep * n_az];
-    transpose_columns(&buf, &mut kept, n_az, n_rg, first..last + 1);
-    drop(buf);
+    // 5–7 as [r][f_η] rows.
+    let mut kept = buf;
+    kept.truncate(n_keep * n_az);
+    transpose_columns(&data, &mut kept, n_az, n_rg, 0..n_keep);
 
     let band_half_hz = 0.5 * scene.azimuth_band_hz();
-    let az_scale = 1.0 / n_az as f32;
+    let second = second_order.map(SecondOrder::new);
+    // The IFFT back to azimuth time for second-order MoCo and the final IFFT each want 1/n_az;
+    // both are linear, so the matched filter's weights carry the two scales.
+    let scale = match second {
+        Some(_) => 1.0 / (n_az as f64 * n_az as f64),
+        None => 1.0 / n_az as f64,
+    };
     let window = &scene.processing.azimuth_window;
     let weights: Vec<f32> = dopplers
         .iter()
         .map(|&f| {
             if f.abs() <= band_half_hz {
-                window.weight(f / scene.azimuth_band_hz()) as f32
+                (window.weight(f / scene.azimuth_band_hz()) * scale) as f32
             } else {
                 0.0
             }
         })
         .collect();
-    let second = second_order.map(|g| SecondOrder { geometry: g });
+    // Outside the processed band the weight is zero and the phase does not matter.
+    let migration: Vec<f64> = (0..n_az)
+        .map(|b| {
+            if weights[b] != 0.0 {
+                d_of[b].unwrap_or(0.0)
+            } else {
+                0.0
+            }
+        })
+        .collect();
     let scratch_len = az
         .forward
         .get_inplace_scratch_len()
         .max(az.inverse.get_inplace_scratch_len());
     kept.par_chunks_mut(n_az).enumerate().for_each_init(
-        || vec![Complex32::new(0.0, 0.0); scratch_len],
-        |scratch, (i, row)| {
+        || {
+            (
+                vec![Complex32::new(0.0, 0.0); scratch_len],
+                vec![0.0f64; n_az],
+            )
+        },
+        |(scratch, phases), (i, row)| {
             let r = r_of(first + i);
             if let Some(second) = &second {
                 az.inverse.process_with_scratch(row, scratch);
-                row.iter_mut().for_each(|s| *s *= az_scale);
-                second.apply(row, r);
+                second.apply_with(row, r, phases);
                 az.forward.process_with_scratch(row, scratch);
             }
+            // + π/4: the stationary-phase constant of the azimuth spectrum. The azimuth
+            // phase −4π R(t)/λ has a negative second derivative −(4π/λ) v² cos³φ / R0, so
+            // ∫ e^{jφ(t)} dt ≈ sqrt(2π/|φ''|) e^{jφ(t*)} e^{−jπ/4} (C&W §3.3, the principle
+            // of stationary phase): without it a target's peak phase would be −π/4, not the
+            // phase of its σ, and would differ by π/4 from the exact backprojection image.
             let k = 4.0 * PI * r * f0 / C_MPS;
-            for (b, s) in row.iter_mut().enumerate() {
-                let w = weights[b];
-                if w == 0.0 {
-                    *s = Complex32::new(0.0, 0.0);
-                    continue;
-                }
-                let d = d_of[b].expect("inside the processed band D exists");
-                // + π/4: the stationary-phase constant of the azimuth spectrum. The azimuth
-                // phase −4π R(t)/λ has a negative second derivative −(4π/λ) v² cos³φ / R0, so
-                // ∫ e^{jφ(t)} dt ≈ sqrt(2π/|φ''|) e^{jφ(t*)} e^{−jπ/4} (C&W §3.3, the principle
-                // of stationary phase): without it a target's peak phase would be −π/4, not the
-                // phase of its σ, and would differ by π/4 from the exact backprojection image.
-                *s *= cis(k * d + FRAC_PI_4) * (w * az_scale);
+            for (p, &d) in phases.iter_mut().zip(&migration) {
+                *p = k * d + FRAC_PI_4;
+            }
+            rotate(row, phases);
+            for (s, &w) in row.iter_mut().zip(&weights) {
+                *s *= w;
             }
             az.inverse.process_with_scratch(row, scratch);
         },
     );
 
-    let mut image = vec![Complex32::new(0.0, 0.0); n_keep * n_az];
+    // The image takes the second buffer, the workspace keeps the first.
+    let mut image = data;
+    image.truncate(n_keep * n_az);
+    image.shrink_to_fit();
     transpose(&kept, &mut image, n_keep, n_az);
+    workspace.spectra = kept;
     Slc {
         grid: ImageGrid {
             n_az,
