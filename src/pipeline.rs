@@ -21,9 +21,9 @@ use crate::echo::{self, RawEcho};
 use crate::focus::range_compression::RangeSpectrum;
 use crate::focus::{Slc, backprojection, range_compression, range_doppler};
 use crate::fusion::{self, EstimatedTrack, NavRms, Strategy};
-use crate::moco::{self, MocoGeometry};
+use crate::moco::MocoGeometry;
 use crate::quality::{self, ExpectedTarget, Measurement, QualityConfig, Theory};
-use crate::scene::{Focuser, MocoOrder, Scene};
+use crate::scene::{Focuser, Scene};
 use crate::sensors::{self, NavLog};
 use crate::strategy::StrategySpec;
 use crate::trajectory::{self, Track, TrueTrajectory};
@@ -296,8 +296,8 @@ pub fn synthesize_raw(scene: &Scene, true_track: &Track) -> RawEcho {
 }
 
 /// Range compression of raw data with the scene's window and filter (MODEL.md §7).
-pub fn compress(scene: &Scene, raw: &RawEcho, planner: &mut FftPlanner<f32>) -> RangeSpectrum {
-    range_compression::compress(
+pub fn compress(scene: &Scene, raw: RawEcho, planner: &mut FftPlanner<f32>) -> RangeSpectrum {
+    range_compression::compress_owned(
         raw,
         &scene.radar,
         &scene.processing.range_window,
@@ -309,15 +309,16 @@ pub fn compress(scene: &Scene, raw: &RawEcho, planner: &mut FftPlanner<f32>) -> 
 /// Seconds per stage name, in stage order.
 pub type StageTimes = Vec<(&'static str, f64)>;
 
-/// Forms the image of range spectra along a believed `track` (one APC per pulse): first-order
-/// MoCo on a copy of the spectra, then range-Doppler with second-order MoCo; or backprojection
-/// along the track with no MoCo. Returns the image and the seconds spent in `moco` and `focus`.
+/// Forms the image of range spectra along a believed `track` (one APC per pulse): range-Doppler
+/// with first- and second-order MoCo inside the focuser (the spectra are only read); or
+/// backprojection along the track with no MoCo. Returns the image and the seconds spent in `moco` and `focus`.
 pub fn form_image(
     scene: &Scene,
     focuser: Focuser,
     spectrum: &RangeSpectrum,
     track: &Track,
     expected: &[ExpectedTarget],
+    workspace: &mut range_doppler::FocusWorkspace,
     planner: &mut FftPlanner<f32>,
 ) -> Result<(Slc, StageTimes), String> {
     if track.position_m.len() != spectrum.grid.n_az {
@@ -331,16 +332,17 @@ pub fn form_image(
         Focuser::RangeDoppler => {
             let t = Instant::now();
             let geometry = MocoGeometry::new(scene, track.position_m.clone());
-            let compensate = scene.processing.moco != MocoOrder::None && !geometry.is_nominal();
-            let mut compensated = spectrum.clone();
-            if compensate {
-                moco::first_order(&mut compensated, &geometry);
-            }
             let moco_s = t.elapsed().as_secs_f64();
+            // Both MoCo steps run inside the focuser, on its transposed copy of the shared
+            // spectra, so their time is part of `focus`; `moco` is the geometry alone.
             let t = Instant::now();
-            let second =
-                (compensate && scene.processing.moco == MocoOrder::Second).then_some(&geometry);
-            let slc = range_doppler::focus(compensated, scene, second, planner);
+            let slc = range_doppler::focus_estimated(
+                spectrum,
+                scene,
+                Some(&geometry),
+                workspace,
+                planner,
+            );
             Ok((
                 slc,
                 vec![("moco", moco_s), ("focus", t.elapsed().as_secs_f64())],
@@ -405,8 +407,7 @@ pub fn run(
     progress.stage(2, total, "range compression");
     let t = Instant::now();
     let mut planner = FftPlanner::new();
-    let spectrum = compress(scene, &raw, &mut planner);
-    drop(raw);
+    let spectrum = compress(scene, raw, &mut planner);
     add_s("range_compression", t.elapsed().as_secs_f64());
 
     progress.stage(3, total, "navigation");
@@ -419,6 +420,7 @@ pub fn run(
     let expected = expected_targets(scene);
     let qconfig = quality_config(scene);
     let mut outcomes = Vec::with_capacity(parsed.len());
+    let mut workspace = range_doppler::FocusWorkspace::default();
     for (i, (name, spec)) in strategies.iter().zip(&parsed).enumerate() {
         progress.stage(4 + i, total, name);
         let t = Instant::now();
@@ -433,6 +435,7 @@ pub fn run(
             &spectrum,
             &estimate.track,
             &expected,
+            &mut workspace,
             &mut planner,
         )
         .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;

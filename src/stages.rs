@@ -14,6 +14,7 @@
 //! truth`, which reads `truth.csv`.
 
 use crate::focus::Slc;
+use crate::focus::range_doppler::FocusWorkspace;
 use crate::fusion::{self, EstimatedTrack, Strategy};
 use crate::output::products::{self as p, ProductError};
 use crate::output::report::{NavRmsReport, StrategyReport};
@@ -358,13 +359,14 @@ pub fn focus(
     };
     let expected = pipeline::expected_targets(scene);
     let mut planner = FftPlanner::new();
-    let spectrum = pipeline::compress(scene, &input.raw, &mut planner);
+    let spectrum = pipeline::compress(scene, input.raw.clone(), &mut planner);
     let (slc, _) = pipeline::form_image(
         scene,
         focuser,
         &spectrum,
         &estimate.track,
         &expected,
+        &mut FocusWorkspace::default(),
         &mut planner,
     )
     .map_err(|e| StageError::Runtime(format!("focusing {name}: {e}")))?;
