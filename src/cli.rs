@@ -11,6 +11,7 @@ use sarmoco::fusion::Strategy;
 use sarmoco::output::{self, figures, image, navplot, npy, phaseplot, report};
 use sarmoco::pipeline::{self, Progress, RunResult};
 use sarmoco::scene::{self, Scene};
+use sarmoco::sweep;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -38,8 +39,63 @@ pub enum Command {
     /// Navigation only (no echoes): the paper's Figs. 4–6 as navigation.png and navigation.csv;
     /// with --seeds N, each strategy's RMS navigation error over N seeds.
     Nav(NavArgs),
+    /// Monte Carlo over a parameter grid: every --vary combination × every seed × every
+    /// strategy; writes sweep.csv, summary.json, summary.md and plots.
+    Sweep(SweepArgs),
+    /// Combine the output directories of `sweep --shard I/N` into one sweep.
+    Merge(MergeArgs),
     /// List the built-in scenes.
     Scenes(CommonArgs),
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct SweepArgs {
+    /// A built-in scene name or a path to a scene TOML file.
+    #[arg(default_value = scene::DEFAULT_SCENE)]
+    pub scene: String,
+    /// A scene key and its values, KEY=V1,V2,… (repeatable; the grid is every combination).
+    #[arg(long = "vary", value_name = "KEY=V1,V2,...")]
+    pub vary: Vec<String>,
+    /// Seeds per combination; each run's seed is derived from (scene seed, seed index).
+    #[arg(long, default_value_t = 10)]
+    pub seeds: usize,
+    /// Comma-separated strategies, replacing the scene's `strategies`.
+    #[arg(long, value_delimiter = ',')]
+    pub strategies: Option<Vec<String>>,
+    /// Override a scene key for every run (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Navigation alone (no echoes): rows are run × strategy.
+    #[arg(long)]
+    pub nav_only: bool,
+    /// Run only shard I of N (1-based), e.g. --shard 2/3; combine with `sarmoco merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Hash the combination into each seed too (default: every combination sees the same
+    /// seeds, i.e. common random numbers).
+    #[arg(long)]
+    pub independent_seeds: bool,
+    /// Write no PNG plots.
+    #[arg(long)]
+    pub no_images: bool,
+    /// Memory for the runs in flight, GB (default: half the available memory); bounds how
+    /// many runs go at once.
+    #[arg(long, value_name = "GB")]
+    pub max_memory_gb: Option<f64>,
+    #[command(flatten)]
+    pub common: CommonArgs,
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// Output directories of `sarmoco sweep --shard I/N`.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// Write no PNG plots.
+    #[arg(long)]
+    pub no_images: bool,
+    #[command(flatten)]
+    pub common: CommonArgs,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -138,6 +194,8 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Run(args) => run(args),
         Command::Nav(args) => nav(args),
+        Command::Sweep(args) => sweep(args),
+        Command::Merge(args) => merge(args),
         Command::Scenes(args) => {
             let _ = &args.out;
             if !args.quiet {
@@ -475,6 +533,111 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
             println!("  {l}");
         }
         println!("wrote {}", out.join("navigation.csv").display());
+    }
+    Ok(())
+}
+
+/// Draws the sweep's progress (runs done, ETA) as an indicatif bar, on a terminal only.
+struct SweepBar(Option<ProgressBar>);
+
+impl SweepBar {
+    fn new(quiet: bool) -> Self {
+        if quiet || !std::io::stderr().is_terminal() {
+            return SweepBar(None);
+        }
+        let bar = ProgressBar::new(1);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} runs, ETA {eta_precise}",
+            )
+            .expect("static template")
+            .progress_chars("=> "),
+        );
+        bar.enable_steady_tick(std::time::Duration::from_millis(120));
+        SweepBar(Some(bar))
+    }
+}
+
+impl sweep::SweepProgress for SweepBar {
+    fn run_done(&self, done: usize, total: usize) {
+        if let Some(b) = &self.0 {
+            b.set_length(total as u64);
+            b.set_position(done as u64);
+            if done == total {
+                b.finish_and_clear();
+            }
+        }
+    }
+}
+
+fn sweep_failure(e: sweep::SweepError) -> Failure {
+    match e {
+        sweep::SweepError::Input(m) => Failure::input(m),
+        sweep::SweepError::Runtime(m) => Failure::runtime(m),
+    }
+}
+
+fn sweep(args: SweepArgs) -> Result<(), Failure> {
+    let (limit_bytes, limit_source) = memory_limit(args.max_memory_gb)?;
+    let request = sweep::Request {
+        scene: args.scene.clone(),
+        set: args.set.clone(),
+        vary: args.vary.clone(),
+        seeds: args.seeds,
+        strategies: args.strategies.clone(),
+        nav_only: args.nav_only,
+        independent_seeds: args.independent_seeds,
+        shard: args.shard.clone(),
+        memory_limit_bytes: limit_bytes,
+        memory_limit_source: limit_source,
+    };
+    let prepared = sweep::prepare(&request).map_err(sweep_failure)?;
+    let out = &args.common.out;
+    output::ensure_writable_dir(out)
+        .map_err(|e| Failure::input(format!("--out: {e}: choose a directory you can write to")))?;
+    let bar = SweepBar::new(args.common.quiet);
+    let rows = sweep::execute(&prepared, &bar).map_err(sweep_failure)?;
+    sweep::write_outputs(out, &prepared.plan, prepared.shard, &rows, args.no_images)
+        .map_err(sweep_failure)?;
+    if !args.common.quiet {
+        let runs = rows
+            .iter()
+            .map(|r| r.run)
+            .collect::<std::collections::BTreeSet<_>>();
+        println!(
+            "{}: {} runs ({} at once, about {:.2} GB each), {} rows",
+            prepared.plan.scene,
+            runs.len(),
+            prepared.concurrency,
+            prepared.run_peak_bytes / 1e9,
+            rows.len()
+        );
+        println!("wrote {}", out.join(sweep::SUMMARY_MD).display());
+    }
+    Ok(())
+}
+
+fn merge(args: MergeArgs) -> Result<(), Failure> {
+    let merged = sweep::merge(&args.dirs).map_err(sweep_failure)?;
+    let out = &args.common.out;
+    output::ensure_writable_dir(out)
+        .map_err(|e| Failure::input(format!("--out: {e}: choose a directory you can write to")))?;
+    sweep::write_outputs(out, &merged.plan, None, &merged.rows, args.no_images)
+        .map_err(sweep_failure)?;
+    if !args.common.quiet {
+        if merged.missing_runs > 0 {
+            eprintln!(
+                "warning: {} of {} runs are in none of the directories: a shard is missing",
+                merged.missing_runs,
+                merged.plan.combinations() * merged.plan.seeds
+            );
+        }
+        println!(
+            "merged {} directories, {} rows; wrote {}",
+            args.dirs.len(),
+            merged.rows.len(),
+            out.join(sweep::SUMMARY_MD).display()
+        );
     }
     Ok(())
 }

@@ -19,5 +19,6 @@ pub mod quality;
 pub mod scene;
 pub mod sensors;
 pub mod strategy;
+pub mod sweep;
 pub mod trajectory;
 pub mod window;

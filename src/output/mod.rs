@@ -4,7 +4,8 @@
 //! - [`npy`]: complex64 `.npy` arrays readable by `numpy.load`;
 //! - [`image`]: dB images of SLCs and of the quality chips (PNG);
 //! - [`report`]: `report.json` (the product's API) and `report.md`;
-//! - [`phaseplot`]: the autofocus figure `phase_error_S.png` of each `+pga` strategy.
+//! - [`phaseplot`]: the autofocus figure `phase_error_S.png` of each `+pga` strategy;
+//! - [`sweepplot`]: the sweep figures `sweep_<metric>.png`.
 //!
 //! Every file is written to a temporary name in its directory and renamed into place
 //! ([`write_atomic`]), so an interrupted run never leaves a truncated file that looks complete.
@@ -15,6 +16,7 @@ pub mod navplot;
 pub mod npy;
 pub mod phaseplot;
 pub mod report;
+pub mod sweepplot;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -1,0 +1,403 @@
+//! # Sweep figures: headline metrics against the varied parameter
+//!
+//! One PNG per headline metric (`sweep_<metric>.png`): azimuth IRW, azimuth PSLR, azimuth
+//! peak offset and the navigation RMS (cross-track and LOS; with `--nav-only` the y, z and
+//! LOS RMS). The x axis is the **first** varied key; each strategy is one line through the
+//! mean over seeds (of the per-seed target mean, see [`crate::sweep::summary`]) with its 95 %
+//! confidence interval as a shaded band and error bars. With more varied keys there is one
+//! panel per value (combination) of the other keys, in grid order, at most three per row,
+//! each with its own y scale. Numeric x values spanning a factor of 20 or more, all positive,
+//! go on a log axis; non-numeric values are categories in the order given. Text is the
+//! bundled DejaVu Sans, as in [`super::navplot`]. This module only draws what the summary
+//! holds.
+
+use super::navplot::{FONT_NAME, register_font};
+use crate::sweep::Plan;
+use crate::sweep::summary::Summary;
+use plotters::prelude::*;
+use std::path::Path;
+
+const PANEL_W_PX: u32 = 1000;
+const PANEL_H_PX: u32 = 700;
+const MAX_PANELS: usize = 24;
+
+/// Strategy colours (the matplotlib tab10 cycle), by position in the plan's list.
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// The metrics plotted, with their axis labels.
+pub fn plotted_metrics(nav_only: bool) -> Vec<(&'static str, &'static str)> {
+    let mut m = Vec::new();
+    if !nav_only {
+        m.extend([
+            ("irw_azimuth_m", "azimuth IRW (m)"),
+            ("pslr_azimuth_db", "azimuth PSLR (dB)"),
+            ("peak_offset_azimuth_m", "azimuth peak offset (m)"),
+        ]);
+    }
+    m.push(("nav_rms_error_y_m", "cross-track (y) nav RMS error (m)"));
+    if nav_only {
+        m.push(("nav_rms_error_z_m", "vertical (z) nav RMS error (m)"));
+    }
+    m.push((
+        "nav_rms_error_los_m",
+        "LOS nav RMS error at the reference range (m)",
+    ));
+    m
+}
+
+/// The unit a key's name carries (`variance_m2` → m²), for the axis label.
+fn unit_of(key: &str) -> Option<&'static str> {
+    let last = key.rsplit('.').next().unwrap_or(key);
+    [
+        ("_m2", "m²"),
+        ("_mps", "m/s"),
+        ("_hz", "Hz"),
+        ("_db", "dB"),
+        ("_rad", "rad"),
+        ("_s", "s"),
+        ("_m", "m"),
+    ]
+    .iter()
+    .find(|(suffix, _)| last.ends_with(suffix))
+    .map(|(_, u)| *u)
+}
+
+enum XAxis {
+    Linear(Vec<f64>),
+    Log(Vec<f64>),
+    Categories(Vec<String>),
+}
+
+impl XAxis {
+    fn of(values: &[String]) -> Self {
+        let nums: Option<Vec<f64>> = values
+            .iter()
+            .map(|v| v.parse::<f64>().ok().filter(|x| x.is_finite()))
+            .collect();
+        match nums {
+            Some(x)
+                if x.iter().all(|&v| v > 0.0) && {
+                    let (lo, hi) = x
+                        .iter()
+                        .fold((f64::INFINITY, 0.0f64), |(l, h), &v| (l.min(v), h.max(v)));
+                    hi / lo >= 20.0
+                } =>
+            {
+                XAxis::Log(x.iter().map(|v| v.log10()).collect())
+            }
+            Some(x) => XAxis::Linear(x),
+            None => XAxis::Categories(values.to_vec()),
+        }
+    }
+    fn positions(&self) -> Vec<f64> {
+        match self {
+            XAxis::Linear(x) | XAxis::Log(x) => x.clone(),
+            XAxis::Categories(c) => (0..c.len()).map(|i| i as f64).collect(),
+        }
+    }
+    fn range(&self) -> (f64, f64) {
+        let p = self.positions();
+        let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if matches!(self, XAxis::Categories(_)) || hi - lo <= 0.0 {
+            (lo - 0.5, hi + 0.5)
+        } else {
+            let pad = 0.06 * (hi - lo);
+            (lo - pad, hi + pad)
+        }
+    }
+    fn label(&self, v: f64) -> String {
+        match self {
+            XAxis::Linear(_) => short(v),
+            XAxis::Log(_) => short(10f64.powf(v)),
+            XAxis::Categories(c) => {
+                let i = v.round();
+                if (v - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < c.len() {
+                    c[i as usize].clone()
+                } else {
+                    String::new()
+                }
+            }
+        }
+    }
+}
+
+/// A tick label with at most four significant digits and no trailing zeros.
+fn short(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if v.abs() >= 1e5 || v.abs() < 1e-3 {
+        return format!("{v:.2e}");
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+struct Point {
+    x: f64,
+    mean: f64,
+    lo: f64,
+    hi: f64,
+}
+
+/// Writes every figure into `dir`; returns the file names.
+pub fn write_plots(dir: &Path, plan: &Plan, summary: &Summary) -> Result<Vec<String>, String> {
+    register_font()?;
+    let mut names = Vec::new();
+    for (metric, label) in plotted_metrics(plan.nav_only) {
+        let name = format!("sweep_{metric}.png");
+        write_plot(&dir.join(&name), plan, summary, metric, label)?;
+        names.push(name);
+    }
+    Ok(names)
+}
+
+fn write_plot(
+    path: &Path,
+    plan: &Plan,
+    summary: &Summary,
+    metric: &str,
+    label: &str,
+) -> Result<(), String> {
+    let first_values: Vec<String> = plan
+        .vary
+        .first()
+        .map_or_else(|| vec!["scene".to_string()], |v| v.values.clone());
+    let n_first = first_values.len();
+    let n_panels = (plan.combinations() / n_first).clamp(1, MAX_PANELS);
+    let cols = n_panels.min(3);
+    let rows = n_panels.div_ceil(cols);
+    let (w, h) = (PANEL_W_PX * cols as u32, PANEL_H_PX * rows as u32 + 60);
+    let x_axis = XAxis::of(&first_values);
+    let x_desc = match plan.vary.first() {
+        None => "(nothing varied)".to_string(),
+        Some(v) => {
+            let unit = unit_of(&v.key).map_or(String::new(), |u| format!(" ({u})"));
+            let scale = if matches!(x_axis, XAxis::Log(_)) {
+                ", log scale"
+            } else {
+                ""
+            };
+            format!("{}{unit}{scale}", v.key)
+        }
+    };
+    let mut buffer = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let title = format!(
+            "{}: {label}, mean over {} seeds with 95 % CI",
+            plan.scene, plan.seeds
+        );
+        let root = root
+            .titled(&title, (FONT_NAME, 30))
+            .map_err(|e| e.to_string())?;
+        let areas = root.split_evenly((rows, cols));
+        for (p, area) in areas.iter().enumerate().take(n_panels) {
+            // Panel p holds combinations p, p + P, p + 2P, …: the first key varies slowest.
+            let combos: Vec<usize> = (0..n_first).map(|i| i * n_panels + p).collect();
+            let panel_title = if plan.vary.len() > 1 {
+                let values = plan.values_of(combos[0]);
+                plan.vary[1..]
+                    .iter()
+                    .zip(&values[1..])
+                    .map(|(v, x)| format!("{} = {x}", v.key))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            } else {
+                String::new()
+            };
+            draw_panel(
+                area,
+                &panel_title,
+                &x_desc,
+                label,
+                &x_axis,
+                plan,
+                summary,
+                metric,
+                &combos,
+            )?;
+        }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    let image = image::RgbImage::from_raw(w, h, buffer)
+        .ok_or_else(|| "sweep plot: pixel buffer has the wrong size".to_string())?;
+    let mut bytes = Vec::new();
+    image
+        .write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )
+        .map_err(|e| format!("encoding {}: {e}", path.display()))?;
+    super::write_atomic(path, &bytes).map_err(|e| e.to_string())
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+#[allow(clippy::too_many_arguments)]
+fn draw_panel(
+    area: &Area<'_>,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    x_axis: &XAxis,
+    plan: &Plan,
+    summary: &Summary,
+    metric: &str,
+    combos: &[usize],
+) -> Result<(), String> {
+    let xs = x_axis.positions();
+    let lines: Vec<(usize, &String, Vec<Point>)> = plan
+        .strategies
+        .iter()
+        .enumerate()
+        .map(|(si, s)| {
+            let pts = combos
+                .iter()
+                .zip(&xs)
+                .filter_map(|(&c, &x)| {
+                    summary.get(c, s, metric).map(|st| Point {
+                        x,
+                        mean: st.mean,
+                        lo: st.ci95_low.unwrap_or(st.mean),
+                        hi: st.ci95_high.unwrap_or(st.mean),
+                    })
+                })
+                .collect();
+            (si, s, pts)
+        })
+        .collect();
+    let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, _, pts) in &lines {
+        for p in pts {
+            y0 = y0.min(p.lo);
+            y1 = y1.max(p.hi);
+        }
+    }
+    if !y0.is_finite() {
+        (y0, y1) = (0.0, 1.0);
+    }
+    let pad = 0.08 * (y1 - y0).max(1e-3 * y1.abs().max(1e-6));
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    let (x0, x1) = x_axis.range();
+    let err = |e: plotters::drawing::DrawingAreaErrorKind<_>| format!("drawing {title}: {e}");
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, (FONT_NAME, 24))
+        .margin(14)
+        .x_label_area_size(55)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    let n_x = xs.len().max(2);
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_labels(if matches!(x_axis, XAxis::Categories(_)) {
+            n_x + 1
+        } else {
+            8
+        })
+        .x_label_formatter(&|v| x_axis.label(*v))
+        .y_label_formatter(&|v| short(*v))
+        .label_style((FONT_NAME, 18))
+        .axis_desc_style((FONT_NAME, 20))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(err)?;
+    let bar_half = 0.01 * (x1 - x0);
+    for (si, name, pts) in &lines {
+        if pts.is_empty() {
+            continue;
+        }
+        let color = PALETTE[si % PALETTE.len()];
+        if pts.len() > 1 {
+            let outline: Vec<(f64, f64)> = pts
+                .iter()
+                .map(|p| (p.x, p.hi))
+                .chain(pts.iter().rev().map(|p| (p.x, p.lo)))
+                .collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    outline,
+                    color.mix(0.18).filled(),
+                )))
+                .map_err(err)?;
+        }
+        for p in pts {
+            chart
+                .draw_series([
+                    PathElement::new(vec![(p.x, p.lo), (p.x, p.hi)], color.stroke_width(2)),
+                    PathElement::new(
+                        vec![(p.x - bar_half, p.lo), (p.x + bar_half, p.lo)],
+                        color.stroke_width(2),
+                    ),
+                    PathElement::new(
+                        vec![(p.x - bar_half, p.hi), (p.x + bar_half, p.hi)],
+                        color.stroke_width(2),
+                    ),
+                ])
+                .map_err(err)?;
+        }
+        let style = ShapeStyle::from(color).stroke_width(3);
+        chart
+            .draw_series(LineSeries::new(pts.iter().map(|p| (p.x, p.mean)), style))
+            .map_err(err)?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 32, y)], style));
+        chart
+            .draw_series(
+                pts.iter()
+                    .map(|p| Circle::new((p.x, p.mean), 5, color.filled())),
+            )
+            .map_err(err)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .legend_area_size(44)
+        .label_font((FONT_NAME, 18))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_pick_log_for_decades_and_categories_for_words() {
+        let v = |s: &[&str]| s.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+        assert!(matches!(XAxis::of(&v(&["1", "10", "100"])), XAxis::Log(_)));
+        assert!(matches!(XAxis::of(&v(&["1", "2", "3"])), XAxis::Linear(_)));
+        assert!(matches!(
+            XAxis::of(&v(&["hann", "taylor"])),
+            XAxis::Categories(_)
+        ));
+        assert_eq!(unit_of("geostar.variance_m2"), Some("m²"));
+        assert_eq!(unit_of("geostar.rate_hz"), Some("Hz"));
+        assert_eq!(short(100.0), "100");
+        assert_eq!(short(0.46812), "0.4681");
+    }
+}
