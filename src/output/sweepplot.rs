@@ -7,7 +7,9 @@
 //! confidence interval as a shaded band and error bars. With more varied keys there is one
 //! panel per value (combination) of the other keys, in grid order, at most three per row,
 //! each with its own y scale. Numeric x values spanning a factor of 20 or more, all positive,
-//! go on a log axis; non-numeric values are categories in the order given. Text is the
+//! go on a log axis; non-numeric values are categories in the order given. A strategy
+//! without a value anywhere in a panel (e.g. PSLR of targets that never focus, which the
+//! report gives as `null`) keeps its legend entry, marked so. Text is the
 //! bundled DejaVu Sans, as in [`super::navplot`]. This module only draws what the summary
 //! holds.
 
@@ -325,10 +327,17 @@ fn draw_panel(
         .map_err(err)?;
     let bar_half = 0.01 * (x1 - x0);
     for (si, name, pts) in &lines {
+        let color = PALETTE[si % PALETTE.len()];
         if pts.is_empty() {
+            // Still in the legend, so a missing line is explained rather than unseen.
+            let style = ShapeStyle::from(color).stroke_width(3);
+            chart
+                .draw_series(LineSeries::new(std::iter::empty::<(f64, f64)>(), style))
+                .map_err(err)?
+                .label(format!("{name} (no value: {metric} is null on every seed)"))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 32, y)], style));
             continue;
         }
-        let color = PALETTE[si % PALETTE.len()];
         if pts.len() > 1 {
             let outline: Vec<(f64, f64)> = pts
                 .iter()
