@@ -300,6 +300,8 @@ fn draw_panel(
     let pad = 0.08 * (y1 - y0).max(1e-3 * y1.abs().max(1e-6));
     let (y0, y1) = (y0 - pad, y1 + pad);
     let (x0, x1) = x_axis.range();
+    // Enough decimals that ten ticks over the span print distinct labels.
+    let y_decimals = (-((y1 - y0) / 10.0).log10()).ceil().clamp(0.0, 8.0) as usize;
     let err = |e: plotters::drawing::DrawingAreaErrorKind<_>| format!("drawing {title}: {e}");
     let mut chart = ChartBuilder::on(area)
         .caption(title, (FONT_NAME, 24))
@@ -319,7 +321,7 @@ fn draw_panel(
             8
         })
         .x_label_formatter(&|v| x_axis.label(*v))
-        .y_label_formatter(&|v| short(*v))
+        .y_label_formatter(&|v| format!("{v:.y_decimals$}"))
         .label_style((FONT_NAME, 18))
         .axis_desc_style((FONT_NAME, 20))
         .light_line_style(RGBColor(235, 235, 235))
