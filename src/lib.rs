@@ -22,5 +22,6 @@ pub mod scene;
 pub mod sensors;
 pub mod stages;
 pub mod strategy;
+pub mod sweep;
 pub mod trajectory;
 pub mod window;

@@ -5,7 +5,8 @@
 //! - [`image`]: dB images of SLCs and of the quality chips (PNG);
 //! - [`report`]: `report.json` (the product's API) and `report.md`;
 //! - [`products`]: the stage files of `simulate`, `focus` and `score` (CSV, JSON);
-//! - [`phaseplot`]: the autofocus figure `phase_error_S.png` of each `+pga` strategy.
+//! - [`phaseplot`]: the autofocus figure `phase_error_S.png` of each `+pga` strategy;
+//! - [`sweepplot`]: the sweep figures `sweep_<metric>.png`.
 //!
 //! Every file is written to a temporary name in its directory and renamed into place
 //! ([`write_atomic`]), so an interrupted run never leaves a truncated file that looks complete.
@@ -17,6 +18,7 @@ pub mod npy;
 pub mod phaseplot;
 pub mod products;
 pub mod report;
+pub mod sweepplot;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
