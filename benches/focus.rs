@@ -4,6 +4,8 @@
 //! - `range_doppler_4096`: range compression, two-step MoCo, RCMC (16 taps) and azimuth
 //!   compression of the 4096 × 4096 `bench` strip, beside `fft_floor`: the same number and
 //!   sizes of rustfft passes on the same array, which nothing can beat;
+//! - `backprojection`: one target's chip by exact backprojection, beside the range-Doppler
+//!   focus of the whole `ideal` scene;
 //! - `quality`: scoring one target (64² chip upsampled 16×).
 //!
 //! Run: `cargo bench --bench focus` (about 3 minutes); compare the medians within one run.
@@ -144,6 +146,48 @@ fn bench_range_doppler(c: &mut Criterion) {
     g.finish();
 }
 
+/// Backprojection of one target's chip (the exact reference focuser, `processing.bp_region =
+/// "chips"`) beside the range-Doppler focus of the whole `ideal` scene from the same spectra.
+fn bench_backprojection(c: &mut Criterion) {
+    let scene = scene::load("ideal", &["processing.bp_region=\"chips\"".into()]).unwrap();
+    let track = true_track(&scene);
+    let raw = echo::synthesize(&scene, &track);
+    let mut planner = FftPlanner::new();
+    let spectrum = range_compression::compress(
+        &raw,
+        &scene.radar,
+        &scene.processing.range_window,
+        scene.processing.range_filter,
+        &mut planner,
+    );
+    let expected = pipeline::expected_targets(&scene);
+    let one = &expected[1..2];
+    let geometry = MocoGeometry::new(&scene, track.clone());
+    let mut g = c.benchmark_group("backprojection");
+    g.sample_size(10);
+    g.bench_function("chip", |b| {
+        b.iter(|| {
+            black_box(
+                sarmoco::focus::backprojection::focus(&spectrum, &scene, &track, one, &mut planner)
+                    .unwrap(),
+            )
+        })
+    });
+    g.bench_function("range_doppler_whole_scene", |b| {
+        let mut workspace = range_doppler::FocusWorkspace::default();
+        b.iter(|| {
+            black_box(range_doppler::focus_estimated(
+                &spectrum,
+                &scene,
+                Some(&geometry),
+                &mut workspace,
+                &mut planner,
+            ))
+        })
+    });
+    g.finish();
+}
+
 fn bench_quality(c: &mut Criterion) {
     let scene = scene::load("ideal", &[]).unwrap();
     let result = pipeline::run(&scene, &["truth".into()], &pipeline::Silent).unwrap();
@@ -166,5 +210,11 @@ fn bench_quality(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_echo, bench_range_doppler, bench_quality);
+criterion_group!(
+    benches,
+    bench_echo,
+    bench_range_doppler,
+    bench_backprojection,
+    bench_quality
+);
 criterion_main!(benches);

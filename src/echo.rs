@@ -173,17 +173,13 @@ pub fn synthesize(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
                     continue;
                 }
                 let rel0 = fast_time_s(&grid, j_lo) - delay_s;
-                // φ(m) = π Kr (rel0 + m dt)² + carrier: a quadratic in m, so its complex
-                // exponential obeys z_{m+1} = z_m w_m, w_{m+1} = w_m q.
-                let phase0 = PI * kr * rel0 * rel0 + carrier_rad;
-                let mut z = Complex::from_polar(amp, phase0);
-                let mut w = Complex::from_polar(1.0, PI * kr * (2.0 * rel0 * dt + dt * dt));
-                let q = Complex::from_polar(1.0, 2.0 * PI * kr * dt * dt);
-                for a in &mut acc[j_lo..=j_hi] {
-                    *a += z;
-                    z *= w;
-                    w *= q;
-                }
+                chirp_into(
+                    &mut acc[j_lo..=j_hi],
+                    amp,
+                    PI * kr * dt * dt,
+                    2.0 * PI * kr * rel0 * dt,
+                    PI * kr * rel0 * rel0 + carrier_rad,
+                );
             }
             for (out, a) in row.iter_mut().zip(acc.iter()) {
                 *out = Complex32::new(a.re as f32, a.im as f32);
@@ -191,6 +187,41 @@ pub fn synthesize(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
         },
     );
     RawEcho { grid, data }
+}
+
+/// Independent recurrences interleaved by [`chirp_into`]: a single one is a chain of dependent
+/// complex multiplications, latency-bound; four keep the multipliers busy.
+const CHAINS: usize = 4;
+
+/// `out[m] += amp · exp(j φ(m))` with `φ(m) = α m² + β m + φ0`, by phase recurrence.
+///
+/// The samples `m ≡ r (mod L)` (`L` = [`CHAINS`]) form their own quadratic in `n = (m − r)/L`,
+/// `φ = α L² n² + (2αrL + βL) n + φ(r)`, so chain `r` obeys `z_{n+1} = z_n w_n`,
+/// `w_{n+1} = w_n Q` with `Q = exp(j 2αL²)`, each started from the exact phases. In f64 the
+/// recurrence's error grows by about 10⁻¹⁶ per step: far below f32 samples over a pulse's
+/// thousands of samples (the fast/direct test bounds it).
+#[inline]
+fn chirp_into(out: &mut [Complex<f64>], amp: f64, alpha: f64, beta: f64, phi0: f64) {
+    let phase = |m: f64| alpha * m * m + beta * m + phi0;
+    let l = CHAINS as f64;
+    let q = Complex::from_polar(1.0, 2.0 * alpha * l * l);
+    let mut z: [Complex<f64>; CHAINS] =
+        std::array::from_fn(|r| Complex::from_polar(amp, phase(r as f64)));
+    let mut w: [Complex<f64>; CHAINS] = std::array::from_fn(|r| {
+        let r = r as f64;
+        Complex::from_polar(1.0, alpha * (2.0 * r * l + l * l) + beta * l)
+    });
+    let mut blocks = out.chunks_exact_mut(CHAINS);
+    for block in &mut blocks {
+        for r in 0..CHAINS {
+            block[r] += z[r];
+            z[r] *= w[r];
+            w[r] *= q;
+        }
+    }
+    for (a, zr) in blocks.into_remainder().iter_mut().zip(&z) {
+        *a += zr;
+    }
 }
 
 /// Adds complex white Gaussian noise of power `10^(−snr_db/10)` per sample (MODEL.md §3), from
