@@ -140,7 +140,7 @@ pub fn synthesize(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
     let half_tp = 0.5 * scene.radar.pulse_len_s;
     let dt = 1.0 / grid.sample_rate_hz;
     let n_rg = grid.n_rg;
-    let mut data = vec![Complex32::new(0.0, 0.0); grid.n_az * n_rg];
+    let mut data = crate::focus::fft::zeroed(grid.n_az * n_rg);
     data.par_chunks_mut(n_rg).enumerate().for_each_init(
         || vec![Complex::<f64>::new(0.0, 0.0); n_rg],
         |acc, (k, row)| {

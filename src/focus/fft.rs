@@ -87,6 +87,24 @@ pub fn transpose_columns(
         });
 }
 
+/// `n` complex zeros from the allocator's zeroed memory (`calloc`: fresh pages are zero
+/// already), not by writing them one by one as `vec![Complex32::new(0.0, 0.0); n]` does. For
+/// the full-strip arrays that single-threaded fill, and its page faults, cost as much as a
+/// parallel pass over the data; here the first touch happens in the parallel stage that writes.
+pub fn zeroed(n: usize) -> Vec<Complex32> {
+    let parts = vec![0.0f32; 2 * n];
+    if parts.capacity() != 2 * n {
+        // Not the exact allocation the reinterpretation below needs; never seen in practice.
+        return vec![Complex32::new(0.0, 0.0); n];
+    }
+    let mut parts = std::mem::ManuallyDrop::new(parts);
+    // SAFETY: `Complex<f32>` is `#[repr(C)] { re: f32, im: f32 }`: size 8, alignment 4, the
+    // same alignment as `f32`, and all-zero bits are `0 + 0j`. The allocation holds exactly
+    // `2n` f32 (checked above), i.e. `n` complex values of the same byte size and alignment it
+    // was allocated with, so it is freed with the same layout; the f32 Vec is never dropped.
+    unsafe { Vec::from_raw_parts(parts.as_mut_ptr().cast::<Complex32>(), n, n) }
+}
+
 /// Frequency of FFT bin `k` of an `n`-point transform sampled at `rate_hz`, in
 /// `[−rate/2, rate/2)`.
 #[inline]
@@ -121,6 +139,15 @@ mod tests {
                 src[r * cols + c],
                 "{rows}×{cols} at ({r}, {c})"
             );
+        }
+    }
+
+    #[test]
+    fn zeroed_is_zeros() {
+        for n in [0usize, 1, 7, 1 << 16] {
+            let z = zeroed(n);
+            assert_eq!(z.len(), n);
+            assert!(z.iter().all(|s| *s == Complex32::new(0.0, 0.0)), "n = {n}");
         }
     }
 

@@ -139,7 +139,7 @@ fn focus_core(
         crate::moco::first_order_transposed(&mut buf, n_rg, fs, g);
     }
     fft_rows(&mut buf, &az.forward);
-    let mut data = vec![Complex32::new(0.0, 0.0); n_az * n_rg];
+    let mut data = super::fft::zeroed(n_az * n_rg);
 
     // 2. SRC, 1/K_src = c R_ref f_η² / (2 v² f0³ D³), and the bulk RCMC at R_ref, together:
     //    phase(f_τ, f_η) = 2π f_τ τ_bulk(f_η) − π f_τ² / K_src(f_η), coefficients per column.
