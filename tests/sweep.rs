@@ -238,12 +238,12 @@ fn a_row_reproduces_with_run_and_its_recorded_seed() {
     let target = &s["targets"][0];
     assert_eq!(target["name"], row[csv.col("target")].as_str());
     assert_eq!(target["status"], row[csv.col("status")].as_str());
-    // Both sides print the shortest round-trip decimal; serde_json's default float parser
-    // is not guaranteed correctly rounded, so allow 2 ulp.
+    // Both sides print the shortest round-trip decimal and serde_json parses it correctly
+    // rounded (its `float_roundtrip` feature), so the numbers must be identical, bit for bit.
     let same = |a: Option<f64>, b: Option<f64>, what: &str| match (a, b) {
         (None, None) => {}
         (Some(x), Some(y)) => assert!(
-            (x - y).abs() <= 2.0 * f64::EPSILON * x.abs().max(y.abs()),
+            x.to_bits() == y.to_bits(),
             "{what}: sweep.csv {x:?}, run {y:?}"
         ),
         _ => panic!("{what}: sweep.csv {a:?}, run {b:?}"),
