@@ -208,8 +208,10 @@ fn write_plot(
             "{}: {label}, mean over {} seeds with 95 % CI",
             plan.scene, plan.seeds
         );
+        // DejaVu Sans averages about 0.55 em per character: shrink a long title to fit.
+        let title_px = (0.95 * w as f64 / (0.55 * title.chars().count() as f64)).clamp(14.0, 30.0);
         let root = root
-            .titled(&title, (FONT_NAME, 30))
+            .titled(&title, (FONT_NAME, title_px))
             .map_err(|e| e.to_string())?;
         let areas = root.split_evenly((rows, cols));
         for (p, area) in areas.iter().enumerate().take(n_panels) {
