@@ -6,9 +6,9 @@
 //! (the best-focused strategy), so a defocused strategy is visibly dimmer as well as smeared;
 //! a circle marks each target's true zero-Doppler position, so shifts read at a glance.
 
+use super::OutputError;
 use super::image::{pooled_power, to_grey};
 use super::navplot::{FONT_NAME, register_font};
-use super::{OutputError, write_atomic};
 use crate::pipeline::{RunResult, StrategyOutcome};
 use crate::quality::{TargetStatus, Theory};
 use plotters::prelude::*;
@@ -17,18 +17,6 @@ use std::path::Path;
 const PANEL_WIDTH_PX: usize = 2000;
 const PANEL_MAX_HEIGHT_PX: usize = 300;
 const LABEL_HEIGHT_PX: usize = 44;
-
-fn encode_rgb(path: &Path, width: usize, height: usize, rgb: Vec<u8>) -> Result<(), OutputError> {
-    let img = image::RgbImage::from_raw(width as u32, height as u32, rgb)
-        .ok_or_else(|| OutputError::new(path, "figure buffer has the wrong size"))?;
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| OutputError::new(path, e))?;
-    write_atomic(path, &bytes)
-}
 
 fn focused_count(s: &StrategyOutcome) -> usize {
     s.measurements
@@ -125,7 +113,7 @@ pub fn write_compare_png(
         }
         root.present().map_err(|e| fail(e.to_string()))?;
     }
-    encode_rgb(path, width, total_h, rgb)
+    super::write_rgb_png(path, width, total_h, rgb)
 }
 
 fn fmt(v: Option<f64>, unit: &str, digits: usize) -> String {
@@ -249,5 +237,5 @@ pub fn write_target_chips_png(
         }
         root.present().map_err(|e| fail(e.to_string()))?;
     }
-    encode_rgb(path, width as usize, height as usize, rgb)
+    super::write_rgb_png(path, width as usize, height as usize, rgb)
 }

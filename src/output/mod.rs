@@ -73,6 +73,25 @@ pub fn write_atomic_with(
 /// Creates `dir` if needed and checks that a file can be created in it, before any computing.
 /// Temporaries that a killed run left (`.NAME.partial-PID` of a process that no longer runs)
 /// are removed.
+/// Encodes an RGB8 pixel buffer (`width × height × 3`, rows top down) as PNG and writes it
+/// atomically: every figure's last step.
+pub fn write_rgb_png(
+    path: &Path,
+    width: usize,
+    height: usize,
+    rgb: Vec<u8>,
+) -> Result<(), OutputError> {
+    let img = ::image::RgbImage::from_raw(width as u32, height as u32, rgb)
+        .ok_or_else(|| OutputError::new(path, "figure buffer has the wrong size"))?;
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        ::image::ImageFormat::Png,
+    )
+    .map_err(|e| OutputError::new(path, e))?;
+    write_atomic(path, &bytes)
+}
+
 pub fn ensure_writable_dir(dir: &Path) -> Result<(), OutputError> {
     std::fs::create_dir_all(dir).map_err(|e| OutputError::new(dir, e))?;
     remove_stale_partials(dir);

@@ -392,16 +392,7 @@ pub fn write_geostar_png(
             .map_err(|e| format!("drawing the GEOSTAR scatter: {e}"))?;
         root.present().map_err(|e| e.to_string())?;
     }
-    let image = image::RgbImage::from_raw(w, h, buffer)
-        .ok_or_else(|| "GEOSTAR plot: pixel buffer has the wrong size".to_string())?;
-    let mut bytes = Vec::new();
-    image
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
-        .map_err(|e| format!("encoding {}: {e}", path.display()))?;
-    super::write_atomic(path, &bytes).map_err(|e| e.to_string())
+    super::write_rgb_png(path, w as usize, h as usize, buffer).map_err(|e| e.to_string())
 }
 
 /// Renders the navigation figure as a PNG.
@@ -538,16 +529,7 @@ pub fn write_navigation_png(path: &Path, data: &NavigationPlot) -> Result<(), St
         )?;
         root.present().map_err(|e| e.to_string())?;
     }
-    let image = image::RgbImage::from_raw(w, h, buffer)
-        .ok_or_else(|| "navigation plot: pixel buffer has the wrong size".to_string())?;
-    let mut bytes = Vec::new();
-    image
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
-        .map_err(|e| format!("encoding {}: {e}", path.display()))?;
-    super::write_atomic(path, &bytes).map_err(|e| e.to_string())
+    super::write_rgb_png(path, w as usize, h as usize, buffer).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

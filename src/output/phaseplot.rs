@@ -5,8 +5,8 @@
 //! term removed (PGA cannot observe them, see [`crate::autofocus`]). Text in the bundled DejaVu
 //! Sans; this module only draws what the report holds.
 
+use super::OutputError;
 use super::navplot::{FONT_NAME, register_font};
-use super::{OutputError, write_atomic};
 use crate::autofocus::AutofocusReport;
 use plotters::prelude::*;
 use std::path::Path;
@@ -119,13 +119,5 @@ pub fn write_phase_error_png(
             .map_err(|e| fail(e.to_string()))?;
         root.present().map_err(|e| fail(e.to_string()))?;
     }
-    let img = image::RgbImage::from_raw(w, h, buffer)
-        .ok_or_else(|| fail("phase plot: pixel buffer has the wrong size".into()))?;
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .map_err(|e| fail(e.to_string()))?;
-    write_atomic(path, &bytes)
+    super::write_rgb_png(path, w as usize, h as usize, buffer)
 }

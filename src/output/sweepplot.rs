@@ -242,16 +242,7 @@ fn write_plot(
         }
         root.present().map_err(|e| e.to_string())?;
     }
-    let image = image::RgbImage::from_raw(w, h, buffer)
-        .ok_or_else(|| "sweep plot: pixel buffer has the wrong size".to_string())?;
-    let mut bytes = Vec::new();
-    image
-        .write_to(
-            &mut std::io::Cursor::new(&mut bytes),
-            image::ImageFormat::Png,
-        )
-        .map_err(|e| format!("encoding {}: {e}", path.display()))?;
-    super::write_atomic(path, &bytes).map_err(|e| e.to_string())
+    super::write_rgb_png(path, w as usize, h as usize, buffer).map_err(|e| e.to_string())
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
