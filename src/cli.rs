@@ -278,21 +278,27 @@ pub fn execute(cli: Cli) -> Result<(), Failure> {
 /// Draws the library's progress as an indicatif bar, on a terminal only.
 struct Bar(Option<ProgressBar>);
 
-impl Bar {
-    fn new(quiet: bool) -> Self {
-        if quiet || !std::io::stderr().is_terminal() {
-            return Bar(None);
-        }
-        let bar = ProgressBar::new(1);
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}",
-            )
+/// A ticking indicatif bar with `template`, or none when `quiet` or off a terminal.
+fn terminal_bar(quiet: bool, template: &'static str) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = ProgressBar::new(1);
+    bar.set_style(
+        ProgressStyle::with_template(template)
             .expect("static template")
             .progress_chars("=> "),
-        );
-        bar.enable_steady_tick(std::time::Duration::from_millis(120));
-        Bar(Some(bar))
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    Some(bar)
+}
+
+impl Bar {
+    fn new(quiet: bool) -> Self {
+        Bar(terminal_bar(
+            quiet,
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}",
+        ))
     }
     fn finish(&self) {
         if let Some(b) = &self.0 {
@@ -722,19 +728,10 @@ struct SweepBar(Option<ProgressBar>);
 
 impl SweepBar {
     fn new(quiet: bool) -> Self {
-        if quiet || !std::io::stderr().is_terminal() {
-            return SweepBar(None);
-        }
-        let bar = ProgressBar::new(1);
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} runs, ETA {eta_precise}",
-            )
-            .expect("static template")
-            .progress_chars("=> "),
-        );
-        bar.enable_steady_tick(std::time::Duration::from_millis(120));
-        SweepBar(Some(bar))
+        SweepBar(terminal_bar(
+            quiet,
+            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} runs, ETA {eta_precise}",
+        ))
     }
 }
 

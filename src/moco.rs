@@ -7,7 +7,7 @@
 //!
 //! evaluated exactly (its linear form is `−dy sin θ + dz cos θ`).
 //!
-//! - **First order** ([`first_order`]): range-invariant, at the reference range `r_ref` (swath
+//! - **First order** ([`first_order_transposed`]): range-invariant, at the reference range `r_ref` (swath
 //!   centre). Per pulse, after range compression, the range spectrum is multiplied by
 //!   `exp(+j4π (f0 + f_τ) Δr_ref(t) / c)`, which removes the phase error and the envelope shift
 //!   at `r_ref` together. It must be pulse by pulse: the seed's motion moves the LOS by up to
@@ -24,7 +24,6 @@
 
 use crate::focus::fft::bin_frequency_hz;
 use crate::focus::phasor::rotate;
-use crate::focus::range_compression::RangeSpectrum;
 use crate::scene::{C_MPS, Scene};
 use num_complex::Complex32;
 use rayon::prelude::*;
@@ -99,43 +98,9 @@ impl MocoGeometry {
     }
 }
 
-/// First-order MoCo on range-compressed spectra, in place: row `k` times
-/// `exp(+j4π (f0 + f_τ) Δr_ref(t_k) / c)`.
-pub fn first_order(spectrum: &mut RangeSpectrum, geometry: &MocoGeometry) {
-    let grid = spectrum.grid;
-    let n_rg = grid.n_rg;
-    assert_eq!(
-        geometry.estimated_m.len(),
-        grid.n_az,
-        "moco: the estimated track has {} positions, the data {} pulses",
-        geometry.estimated_m.len(),
-        grid.n_az
-    );
-    let freqs: Vec<f64> = (0..n_rg)
-        .map(|j| geometry.carrier_hz + bin_frequency_hz(j, n_rg, grid.sample_rate_hz))
-        .collect();
-    spectrum
-        .data
-        .par_chunks_mut(n_rg)
-        .enumerate()
-        .for_each_init(
-            || vec![0.0f64; n_rg],
-            |phases, (k, row)| {
-                let dr = geometry.reference_los_error_m(k);
-                if dr == 0.0 {
-                    return;
-                }
-                let k_rad_per_hz = 4.0 * PI * dr / C_MPS;
-                for (p, f) in phases.iter_mut().zip(&freqs) {
-                    *p = k_rad_per_hz * f;
-                }
-                rotate(row, phases);
-            },
-        );
-}
-
-/// First-order MoCo on range spectra laid out `[f_τ][t]` (the range-Doppler focuser's
-/// transposed array, `n_rg` rows of one pulse per column): the same phase as [`first_order`].
+/// First-order MoCo on range-compressed spectra laid out `[f_τ][t]` (the range-Doppler
+/// focuser's transposed array: `n_rg` rows, one pulse per column), in place: pulse `k` of row
+/// `j` times `exp(+j4π (f0 + f_τ(j)) Δr_ref(t_k) / c)`.
 pub fn first_order_transposed(
     data: &mut [Complex32],
     n_rg: usize,
@@ -196,13 +161,8 @@ impl SecondOrder {
     }
 
     /// Multiplies one range bin's azimuth-time series (`series[k]` for pulse `k`) by the
-    /// second-order correction for slant range `r_m`.
-    pub fn apply(&self, series: &mut [Complex32], r_m: f64) {
-        let mut phases = vec![0.0; series.len()];
-        self.apply_with(series, r_m, &mut phases);
-    }
-
-    /// [`Self::apply`] with a caller's buffer for the phases (`series.len()` long).
+    /// second-order correction for slant range `r_m`; `phases` is the caller's buffer,
+    /// `series.len()` long.
     pub fn apply_with(&self, series: &mut [Complex32], r_m: f64, phases: &mut [f64]) {
         assert_eq!(
             series.len(),
@@ -260,7 +220,8 @@ mod tests {
         g.reference_los_m = (0..64).map(|k| g.los_error_m(k, r_ref)).collect();
         let r = 8_900.0;
         let mut series = vec![Complex32::new(1.0, 0.0); 64];
-        SecondOrder::new(&g).apply(&mut series, r);
+        let mut phases = vec![0.0; series.len()];
+        SecondOrder::new(&g).apply_with(&mut series, r, &mut phases);
         let scale = 4.0 * PI * f0 / C_MPS;
         for (k, s) in series.iter().enumerate() {
             let want = scale * (g.los_error_m(k, r) - g.reference_los_error_m(k));

@@ -70,25 +70,6 @@ pub struct FocusWorkspace {
     spectra: Vec<Complex32>,
 }
 
-/// Focuses first-order-compensated range spectra into a zero-Doppler SLC.
-/// `second_order` carries the estimated track when second-order MoCo is wanted.
-pub fn focus(
-    spectrum: RangeSpectrum,
-    scene: &Scene,
-    second_order: Option<&MocoGeometry>,
-    planner: &mut FftPlanner<f32>,
-) -> Slc {
-    let mut workspace = FocusWorkspace::default();
-    focus_core(
-        &spectrum,
-        scene,
-        None,
-        second_order,
-        &mut workspace,
-        planner,
-    )
-}
-
 /// Focuses the shared range spectra along an estimated track (MODEL.md §6–7): first-order
 /// MoCo (unless `processing.moco = "none"`), then, for `"second"`, second-order MoCo inside the
 /// focuser. `None`, or a track equal to the nominal one, focuses with no MoCo. The spectra are

@@ -72,16 +72,23 @@ impl SincInterpolator {
         self.taps
     }
 
-    /// The value of `row` at fractional index `pos`; samples beyond the row count as zero.
+    /// For fractional index `pos`: the row index of the kernel's first tap, and the table row
+    /// of the nearest tabulated fractional offset.
     #[inline(always)]
-    pub fn interpolate(&self, row: &[Complex32], pos: f64) -> Complex32 {
+    fn locate(&self, pos: f64) -> (isize, usize) {
         // floor without the libm call that `f64::floor` is on the x86-64 baseline.
         let truncated = pos as i64;
         let base = truncated - ((truncated as f64) > pos) as i64;
         let frac = pos - base as f64;
         // frac ∈ [0, 1): adding ½ and truncating rounds to the nearest tabulated offset.
         let f = ((frac * FRACTIONS as f64 + 0.5) as usize).min(FRACTIONS);
-        let first = base as isize - (self.taps as isize / 2 - 1);
+        (base as isize - (self.taps as isize / 2 - 1), f)
+    }
+
+    /// The value of `row` at fractional index `pos`; samples beyond the row count as zero.
+    #[inline(always)]
+    pub fn interpolate(&self, row: &[Complex32], pos: f64) -> Complex32 {
+        let (first, f) = self.locate(pos);
         if first >= 0 && (first as usize + self.taps) <= row.len() {
             let window = &row[first as usize..first as usize + self.taps];
             if self.taps % 4 == 0 {
@@ -139,11 +146,7 @@ impl SincInterpolator {
         let taps = self.taps;
         let x = interleaved(row);
         for (i, o) in out.iter_mut().enumerate() {
-            let pos = start + i as f64 * slope;
-            let truncated = pos as i64;
-            let base = truncated - ((truncated as f64) > pos) as i64;
-            let f = (((pos - base as f64) * FRACTIONS as f64 + 0.5) as usize).min(FRACTIONS);
-            let first = base as isize - (taps as isize / 2 - 1);
+            let (first, f) = self.locate(start + i as f64 * slope);
             if first < 0 || first as usize + taps > row.len() {
                 *o = self.interpolate_at_edge(row, first, f) * scale;
                 continue;
