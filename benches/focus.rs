@@ -14,7 +14,7 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_mai
 use num_complex::Complex32;
 use rustfft::FftPlanner;
 use sarmoco::echo;
-use sarmoco::focus::fft::fft_rows;
+use sarmoco::focus::fft::{self, fft_rows};
 use sarmoco::focus::{range_compression, range_doppler};
 use sarmoco::moco::MocoGeometry;
 use sarmoco::pipeline;
@@ -102,7 +102,16 @@ fn bench_range_doppler(c: &mut Criterion) {
         let mut planner = FftPlanner::new();
         let mut workspace = range_doppler::FocusWorkspace::default();
         b.iter_batched(
-            || raw.clone(),
+            || {
+                // Through `fft::zeroed`, as `echo::synthesize` allocates the pipeline's echo
+                // (huge pages on Linux), not a plain clone.
+                let mut data = fft::zeroed(raw.data.len());
+                data.copy_from_slice(&raw.data);
+                echo::RawEcho {
+                    grid: raw.grid,
+                    data,
+                }
+            },
             |raw| {
                 let spectrum = range_compression::compress_owned(
                     raw,
@@ -122,9 +131,20 @@ fn bench_range_doppler(c: &mut Criterion) {
             BatchSize::LargeInput,
         )
     });
-    // The FFT passes the focus makes: range forward (compression), azimuth forward over every
-    // range-frequency row, range inverse, then on the kept swath rows the second-order pair
-    // (azimuth inverse + forward) and the final azimuth inverse.
+    // The FFT passes the focus makes: range forward (compression), azimuth forward over the
+    // range-frequency rows inside the range band (the focuser skips the others, which are
+    // zero), range inverse, then on the kept swath rows the second-order pair (azimuth
+    // inverse + forward) and the final azimuth inverse.
+    let n_band = range_compression::matched_filter(
+        &scene.radar,
+        &scene.processing.range_window,
+        scene.processing.range_filter,
+        &grid,
+        &mut FftPlanner::new(),
+    )
+    .iter()
+    .filter(|h| **h != Complex32::new(0.0, 0.0))
+    .count();
     g.bench_function("fft_floor", |b| {
         let mut planner = FftPlanner::<f32>::new();
         let rg_f = planner.plan_fft_forward(grid.n_rg);
@@ -134,7 +154,7 @@ fn bench_range_doppler(c: &mut Criterion) {
         let mut data: Vec<Complex32> = raw.data.clone();
         b.iter(|| {
             fft_rows(&mut data, &rg_f);
-            fft_rows(&mut data, &az_f);
+            fft_rows(&mut data[..n_band * grid.n_az], &az_f);
             fft_rows(&mut data, &rg_i);
             let kept = &mut data[..n_keep * grid.n_az];
             fft_rows(kept, &az_i);

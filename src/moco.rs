@@ -7,7 +7,7 @@
 //!
 //! evaluated exactly (its linear form is `−dy sin θ + dz cos θ`).
 //!
-//! - **First order** ([`first_order_transposed`]): range-invariant, at the reference range `r_ref` (swath
+//! - **First order** ([`FirstOrder`]): range-invariant, at the reference range `r_ref` (swath
 //!   centre). Per pulse, after range compression, the range spectrum is multiplied by
 //!   `exp(+j4π (f0 + f_τ) Δr_ref(t) / c)`, which removes the phase error and the envelope shift
 //!   at `r_ref` together. It must be pulse by pulse: the seed's motion moves the LOS by up to
@@ -22,11 +22,9 @@
 //! `dy sin θ · φ²/2` is left (MODEL.md §6); along-track errors enter only through `Δr`, they are
 //! not resampled out.
 
-use crate::focus::fft::bin_frequency_hz;
-use crate::focus::phasor::rotate;
+use crate::focus::phasor::{Phasors, rotate};
 use crate::scene::{C_MPS, Scene};
 use num_complex::Complex32;
-use rayon::prelude::*;
 use std::f64::consts::PI;
 
 /// Exact LOS error `|P̂ − T(r)| − |P_nom − T(r)|` for a broadside ground target at slant
@@ -98,33 +96,51 @@ impl MocoGeometry {
     }
 }
 
-/// First-order MoCo on range-compressed spectra laid out `[f_τ][t]` (the range-Doppler
-/// focuser's transposed array: `n_rg` rows, one pulse per column), in place: pulse `k` of row
-/// `j` times `exp(+j4π (f0 + f_τ(j)) Δr_ref(t_k) / c)`.
-pub fn first_order_transposed(
-    data: &mut [Complex32],
-    n_rg: usize,
-    sample_rate_hz: f64,
-    geometry: &MocoGeometry,
-) {
-    let n_az = geometry.estimated_m.len();
-    assert_eq!(
-        data.len(),
-        n_az * n_rg,
-        "moco: the estimated track has {n_az} positions, the data {} pulses",
-        data.len() / n_rg.max(1)
-    );
-    data.par_chunks_mut(n_az).enumerate().for_each_init(
-        || vec![0.0f64; n_az],
-        |phases, (j, row)| {
-            let f_hz = geometry.carrier_hz + bin_frequency_hz(j, n_rg, sample_rate_hz);
-            let rad_per_m = 4.0 * PI * f_hz / C_MPS;
-            for (p, &dr) in phases.iter_mut().zip(&geometry.reference_los_m) {
-                *p = rad_per_m * dr;
-            }
-            rotate(row, phases);
-        },
-    );
+/// First-order MoCo of the range-Doppler focuser's transposed array `[f_τ][t]` (one pulse per
+/// sample): pulse `k` of the row at range frequency `f_τ` times
+/// `exp(+j4π (f0 + f_τ) Δr_ref(t_k) / c)`. The phase is affine in `f_τ`, so from one row to
+/// the next (`row_spacing_hz` apart) it advances by `4π Δf Δr_ref(t_k) / c`, and the focuser
+/// forms each row's phasors by recurrence ([`crate::focus::phasor::rotate_affine`]).
+pub struct FirstOrder<'a> {
+    geometry: &'a MocoGeometry,
+    step: Phasors,
+}
+
+impl<'a> FirstOrder<'a> {
+    pub fn new(geometry: &'a MocoGeometry, row_spacing_hz: f64) -> Self {
+        let rad_per_m = 4.0 * PI * row_spacing_hz / C_MPS;
+        let steps: Vec<f64> = geometry
+            .reference_los_m
+            .iter()
+            .map(|dr| rad_per_m * dr)
+            .collect();
+        Self {
+            geometry,
+            step: Phasors::exact(&steps),
+        }
+    }
+
+    /// The exact phases of the row at range frequency `range_frequency_hz`, into `phases`
+    /// (one per pulse).
+    pub fn phases(&self, range_frequency_hz: f64, phases: &mut [f64]) {
+        let g = self.geometry;
+        assert_eq!(
+            phases.len(),
+            g.reference_los_m.len(),
+            "moco: the estimated track has {} positions, the data {} pulses",
+            g.reference_los_m.len(),
+            phases.len()
+        );
+        let rad_per_m = 4.0 * PI * (g.carrier_hz + range_frequency_hz) / C_MPS;
+        for (p, &dr) in phases.iter_mut().zip(&g.reference_los_m) {
+            *p = rad_per_m * dr;
+        }
+    }
+
+    /// The phasors' advance from one row to the next.
+    pub fn step(&self) -> &Phasors {
+        &self.step
+    }
 }
 
 /// Second-order MoCo phase: `+4π [Δr(t_k; r) − Δr_ref(t_k)] / λ` for a range bin at `r_m`.
@@ -174,6 +190,28 @@ impl SecondOrder {
         let scale = 4.0 * PI * self.carrier_hz / C_MPS;
         let h = self.altitude_m;
         let ground_m = (r_m * r_m - h * h).max(0.0).sqrt();
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.phases_avx2(ground_m, scale, phases) };
+            return rotate(series, phases);
+        }
+        self.phases(ground_m, scale, phases);
+        rotate(series, phases);
+    }
+
+    /// [`Self::phases`] compiled for AVX2 (four square roots per instruction); the same
+    /// operations, so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn phases_avx2(&self, ground_m: f64, scale: f64, phases: &mut [f64]) {
+        self.phases(ground_m, scale, phases);
+    }
+
+    /// The phase per pulse for the range bin whose ground range is `ground_m`.
+    #[inline(always)]
+    fn phases(&self, ground_m: f64, scale: f64, phases: &mut [f64]) {
+        let h = self.altitude_m;
         let r2 = ground_m * ground_m + h * h;
         let r = r2.sqrt();
         for (((p, &a), &y), &reference) in phases
@@ -185,7 +223,6 @@ impl SecondOrder {
             let los_m = (r2 + a - 2.0 * y * ground_m).max(0.0).sqrt() - r;
             *p = scale * (los_m - reference);
         }
-        rotate(series, phases);
     }
 }
 

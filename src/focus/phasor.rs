@@ -101,6 +101,180 @@ fn rotate_portable(samples: &mut [Complex32], phases_rad: &[f64]) {
     }
 }
 
+/// Unit phasors `exp(jφ_i)` in f64, real and imaginary parts apart so that the loops over
+/// them vectorise: the state of a phase recurrence.
+///
+/// A phase that is affine in a block's row index, `φ_i(m) = φ_i(0) + m·δ_i`, needs no
+/// trigonometry after the block's first row: row `m + 1`'s phasor is row `m`'s times
+/// `exp(jδ_i)` ([`rotate_affine`]). A quadratic one is the same with a step that itself
+/// advances ([`Phasors::advance`]). The first row comes from the same reduction and
+/// polynomials as [`cis`] (3·10⁻⁹), the steps from libm, and each f64 multiplication adds about
+/// 10⁻¹⁶: over a block of a few dozen rows the phasors stay within 10⁻⁸ of the exact ones,
+/// far below the f32 rounding (6·10⁻⁸) that every sample then takes.
+#[derive(Debug, Clone, Default)]
+pub struct Phasors {
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl Phasors {
+    /// `exp(jφ_i)` to f64 precision (libm), for steps formed once per call.
+    pub fn exact(phases_rad: &[f64]) -> Self {
+        let (im, re) = phases_rad.iter().map(|p| p.sin_cos()).unzip();
+        Self { re, im }
+    }
+
+    /// `n` phasors `1 + 0j`, to be [`set`](Self::set).
+    pub fn ones(n: usize) -> Self {
+        Self {
+            re: vec![1.0; n],
+            im: vec![0.0; n],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.re.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.re.is_empty()
+    }
+
+    /// Restarts the recurrence: `exp(jφ_i)` by [`cis`]'s reduction and polynomials, in f64.
+    pub fn set(&mut self, phases_rad: &[f64]) {
+        assert_eq!(self.len(), phases_rad.len(), "phasors: length mismatch");
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.set_avx2(phases_rad) };
+            return;
+        }
+        self.set_portable(phases_rad);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn set_avx2(&mut self, phases_rad: &[f64]) {
+        self.set_portable(phases_rad);
+    }
+
+    #[inline(always)]
+    fn set_portable(&mut self, phases_rad: &[f64]) {
+        for ((re, im), &p) in self.re.iter_mut().zip(self.im.iter_mut()).zip(phases_rad) {
+            (*re, *im) = cos_sin(p);
+        }
+    }
+
+    /// `self_i *= step_i`: the step of a quadratic phase's recurrence moves on one row.
+    pub fn advance(&mut self, step: &Phasors) {
+        assert_eq!(self.len(), step.len(), "phasors: length mismatch");
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.advance_avx2(step) };
+            return;
+        }
+        self.advance_portable(step);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn advance_avx2(&mut self, step: &Phasors) {
+        self.advance_portable(step);
+    }
+
+    #[inline(always)]
+    fn advance_portable(&mut self, step: &Phasors) {
+        let n = self.len();
+        let (re, im) = (&mut self.re[..n], &mut self.im[..n]);
+        let (sr, si) = (&step.re[..n], &step.im[..n]);
+        for i in 0..n {
+            let (a, b) = (re[i], im[i]);
+            re[i] = a * sr[i] - b * si[i];
+            im[i] = a * si[i] + b * sr[i];
+        }
+    }
+}
+
+/// `samples_i *= weights_i · phasors_i` (the phasor rounded to f32; no weights means 1), then
+/// `phasors_i *= step_i`, ready for the next row of an affine phase.
+pub fn rotate_affine(
+    samples: &mut [Complex32],
+    weights: Option<&[f32]>,
+    phasors: &mut Phasors,
+    step: &Phasors,
+) {
+    let n = samples.len();
+    assert!(
+        phasors.len() == n && step.len() == n && weights.is_none_or(|w| w.len() == n),
+        "rotate_affine: {n} samples, {} phasors, {} steps",
+        phasors.len(),
+        step.len()
+    );
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { rotate_affine_avx2(samples, weights, phasors, step) };
+        return;
+    }
+    rotate_affine_portable(samples, weights, phasors, step);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rotate_affine_avx2(
+    samples: &mut [Complex32],
+    weights: Option<&[f32]>,
+    phasors: &mut Phasors,
+    step: &Phasors,
+) {
+    rotate_affine_portable(samples, weights, phasors, step);
+}
+
+#[inline(always)]
+fn rotate_affine_portable(
+    samples: &mut [Complex32],
+    weights: Option<&[f32]>,
+    phasors: &mut Phasors,
+    step: &Phasors,
+) {
+    // One loop per case, applying and advancing together, so that each phasor is loaded once.
+    let n = samples.len();
+    let (re, im) = (&mut phasors.re[..n], &mut phasors.im[..n]);
+    let (sr, si) = (&step.re[..n], &step.im[..n]);
+    #[inline(always)]
+    fn one(z: &mut Complex32, re: &mut f64, im: &mut f64, sr: f64, si: f64, w: Option<f32>) {
+        let (c, s) = match w {
+            Some(w) => (*re as f32 * w, *im as f32 * w),
+            None => (*re as f32, *im as f32),
+        };
+        *z = Complex32::new(z.re * c - z.im * s, z.re * s + z.im * c);
+        let (a, b) = (*re, *im);
+        *re = a * sr - b * si;
+        *im = a * si + b * sr;
+    }
+    match weights {
+        Some(w) => {
+            let w = &w[..n];
+            for i in 0..n {
+                one(
+                    &mut samples[i],
+                    &mut re[i],
+                    &mut im[i],
+                    sr[i],
+                    si[i],
+                    Some(w[i]),
+                );
+            }
+        }
+        None => {
+            for i in 0..n {
+                one(&mut samples[i], &mut re[i], &mut im[i], sr[i], si[i], None);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -127,6 +301,58 @@ mod tests {
             worst < 1e-7,
             "cis error {worst:.2e}, bound 1e-7 (f32 rounding is 6e-8)"
         );
+    }
+
+    /// A block of rows rotated by the affine and quadratic recurrences equals the samples
+    /// times `cis` of the exact phases to f32 precision, with phases of 10⁷ rad and steps of
+    /// 10⁵ rad per row, over 64 rows (longer than any block the focuser runs).
+    #[test]
+    fn recurrences_follow_the_exact_phase() {
+        let n = 37;
+        let base: Vec<f64> = (0..n).map(|i| 1.0e7 - i as f64 * 3_217.77).collect();
+        let slope: Vec<f64> = (0..n).map(|i| -1.0e5 + i as f64 * 5_432.1).collect();
+        let curve: Vec<f64> = (0..n).map(|i| 3.3 + i as f64 * 17.9).collect();
+        let exact = |m: usize, i: usize, quadratic: bool| {
+            let m = m as f64;
+            base[i] + m * slope[i] + if quadratic { m * m * curve[i] } else { 0.0 }
+        };
+        let sample = |i: usize| Complex32::new(0.6 - i as f32 * 0.01, 0.8);
+        let weights: Vec<f32> = (0..n).map(|i| 0.5 + i as f32 * 0.02).collect();
+        for quadratic in [false, true] {
+            let mut p = Phasors::ones(n);
+            p.set(&base);
+            let first_step: Vec<f64> = (0..n)
+                .map(|i| exact(1, i, quadratic) - exact(0, i, quadratic))
+                .collect();
+            let mut step = Phasors::exact(&first_step);
+            let curvature = Phasors::exact(&curve.iter().map(|c| 2.0 * c).collect::<Vec<_>>());
+            let mut worst = 0.0f64;
+            for m in 0..64 {
+                let mut row: Vec<Complex32> = (0..n).map(sample).collect();
+                rotate_affine(&mut row, Some(&weights), &mut p, &step);
+                if quadratic {
+                    step.advance(&curvature);
+                }
+                for i in 0..n {
+                    let (s, c) = exact(m, i, quadratic).sin_cos();
+                    let z = sample(i);
+                    let w = weights[i] as f64;
+                    let want = (
+                        w * (z.re as f64 * c - z.im as f64 * s),
+                        w * (z.re as f64 * s + z.im as f64 * c),
+                    );
+                    let err = ((row[i].re as f64 - want.0).powi(2)
+                        + (row[i].im as f64 - want.1).powi(2))
+                    .sqrt();
+                    worst = worst.max(err);
+                }
+            }
+            assert!(
+                worst < 2e-7,
+                "quadratic {quadratic}: worst error {worst:.2e} over 64 rows, bound 2e-7 \
+                 (f32 rounding of a product is about 1e-7)"
+            );
+        }
     }
 
     /// `rotate` is the sample times `cis`, bit for bit, on every path and at every block edge.

@@ -20,7 +20,7 @@
 //! range-Doppler focuser both work there, and it is computed once and shared by every strategy.
 //! No scale is applied here; the range IFFT that follows divides by `n_rg`.
 
-use super::fft::{FftPair, bin_frequency_hz, fft_rows};
+use super::fft::{FftPair, bin_frequency_hz, fft_rows, fft_rows_then};
 use crate::echo::RawEcho;
 use crate::scene::{DataGrid, Radar};
 use crate::window::Window;
@@ -37,6 +37,9 @@ pub use crate::scene::RangeFilter;
 pub struct RangeSpectrum {
     pub grid: DataGrid,
     pub data: Vec<Complex32>,
+    /// `in_band[j]`: range-frequency bin `j` lies inside the range filter's band. The other
+    /// bins are zero in every pulse, and the focuser skips them.
+    pub in_band: Vec<bool>,
 }
 
 /// The range reference filter on an `n_rg`-point grid: `W_r(f/B) · conj(S(f))`, and for
@@ -120,13 +123,22 @@ pub fn compress_owned(
     let filter = matched_filter(radar, window, range_filter, &grid, planner);
     let fft = FftPair::new(planner, grid.n_rg);
     let mut data = echo.data;
-    fft_rows(&mut data, &fft.forward);
-    data.par_chunks_mut(grid.n_rg).for_each(|row| {
-        for (s, h) in row.iter_mut().zip(&filter) {
-            *s *= h;
+    fft_rows_then(&mut data, &fft.forward, |rows| {
+        for row in rows.chunks_exact_mut(grid.n_rg) {
+            for (s, h) in row.iter_mut().zip(&filter) {
+                *s *= h;
+            }
         }
     });
-    RangeSpectrum { grid, data }
+    let in_band = filter
+        .iter()
+        .map(|h| *h != Complex32::new(0.0, 0.0))
+        .collect();
+    RangeSpectrum {
+        grid,
+        data,
+        in_band,
+    }
 }
 
 /// Back to fast time: range IFFT per pulse, scaled by `1 / n_rg` so that the round trip is the

@@ -4,7 +4,7 @@
 //! every strategy and only read here):
 //!
 //! 1. transpose to `[f_τ][t]`, first-order MoCo along each range-frequency row (MODEL.md §6,
-//!    [`crate::moco::first_order_transposed`]), azimuth FFT → 2-D frequency domain;
+//!    [`crate::moco::FirstOrder`]), azimuth FFT → 2-D frequency domain;
 //! 2. in the 2-D frequency domain, where both cost no extra FFT pair:
 //!    - SRC (C&W eq. 6.22, MODEL.md §7 step 4) at the reference range: multiply by
 //!      `exp(−jπ f_τ² / K_src)`, `K_src = 2 v² f0³ D³ / (c R_ref f_η²)`;
@@ -27,21 +27,36 @@
 //! Only the range bins inside `[near_range_m, far_range_m]` are carried from step 5 on, and they
 //! form the image: the zero-Doppler grid of MODEL.md §2, row `k` at `x = v t_k`.
 //!
-//! Every phase factor is applied a row at a time through [`super::phasor::rotate`] (phases in
-//! f64, vectorised); the buffers live in a [`FocusWorkspace`] reused across calls.
+//! **Three passes through memory.** The steps run as three fused passes, each over blocks of
+//! [`super::fft::BLOCK_ROWS`] rows gathered by a transposing copy and processed while they are
+//! in cache ([`super::fft::transpose_then`], [`super::fft::transpose_into`],
+//! [`super::fft::columns_in_place`]):
+//! - pass 1, `[f_τ][t]` rows: step 1 and step 2 (range-frequency rows outside the range
+//!   filter's band are zero and are skipped);
+//! - pass 2, `[f_η][f_τ]` rows: steps 3 and 4, writing only the swath's bins, `[f_η][r]`;
+//! - pass 3, `[r][f_η]` columns of that buffer, in place: steps 5 to 7; the columns written
+//!   back are the image's `[t][r]` rows.
 //!
+//! Without second-order MoCo every step before the azimuth matched filter acts on each Doppler
+//! row alone, so the rows the filter zeroes are not computed at all.
+//!
+//! **Phases.** First-order MoCo is affine in `f_τ`, the matched filter's phase affine in `r`,
+//! the SRC and bulk-RCMC phase quadratic in `f_τ`: within a block each is formed by
+//! recurrence from row to row ([`super::phasor::Phasors`], f64, restarted exactly at every
+//! block), and only second-order MoCo evaluates its phase per sample
+//! ([`super::phasor::rotate`]).
+
 //! Assumptions: broadside geometry (zero Doppler centroid), Doppler band within the PRF, the
 //! stop-and-go model, SRC range-invariant (its QPE is about 0.02 rad at 150 MHz broadside).
 
-use super::fft::{FftPair, bin_frequency_hz, fft_rows, transpose, transpose_columns};
-use super::phasor::rotate;
+use super::fft::{FftPair, bin_frequency_hz, columns_in_place, transpose_into, transpose_then};
+use super::phasor::{Phasors, rotate_affine};
 use super::range_compression::RangeSpectrum;
 use super::rcmc::SincInterpolator;
 use super::{ImageGrid, Slc};
-use crate::moco::{MocoGeometry, SecondOrder};
+use crate::moco::{FirstOrder, MocoGeometry, SecondOrder};
 use crate::scene::{C_MPS, MocoOrder, Scene};
 use num_complex::Complex32;
-use rayon::prelude::*;
 use rustfft::FftPlanner;
 use std::f64::consts::{FRAC_PI_4, PI};
 
@@ -63,10 +78,11 @@ pub fn swath_columns(scene: &Scene, n_rg: usize, tau0_s: f64, fs_hz: f64) -> (us
 }
 
 /// Buffers the focuser reuses from one call to the next: with several strategies (or a sweep)
-/// only the first call pays for touching fresh memory.
+/// only the first call pays for touching fresh memory. The image itself is a new buffer per
+/// call, since the caller keeps it.
 #[derive(Debug, Default)]
 pub struct FocusWorkspace {
-    /// `n_az · n_rg` samples: `[f_τ][t]`, then the kept `[r][f_η]` rows.
+    /// `n_rg · n_az` samples: pass 1's `[f_τ][f_η]` rows.
     spectra: Vec<Complex32>,
 }
 
@@ -105,92 +121,26 @@ fn focus_core(
     let r_ref = scene.swath.reference_range_m();
     let az = FftPair::new(planner, n_az);
     let rg = FftPair::new(planner, n_rg);
+    let az_scratch_len = az
+        .forward
+        .get_inplace_scratch_len()
+        .max(az.inverse.get_inplace_scratch_len());
+    let rg_scratch_len = rg.inverse.get_inplace_scratch_len();
     let dopplers: Vec<f64> = (0..n_az).map(|b| bin_frequency_hz(b, n_az, prf)).collect();
     let d_of: Vec<Option<f64>> = dopplers
         .iter()
         .map(|&f| migration_factor(f, lambda, v))
         .collect();
-
-    // 1. Azimuth FFT, on [f_τ][t] rows, after first-order MoCo: row j (range frequency
-    //    f0 + f_τ) times exp(+j4π (f0 + f_τ) Δr_ref(t_k) / c) along pulses k (MODEL.md §6).
-    let mut buf = std::mem::take(&mut workspace.spectra);
-    buf.resize(n_az * n_rg, Complex32::new(0.0, 0.0));
-    transpose(&spectrum.data, &mut buf, n_az, n_rg);
-    if let Some(g) = first_order {
-        crate::moco::first_order_transposed(&mut buf, n_rg, fs, g);
-    }
-    fft_rows(&mut buf, &az.forward);
-    let mut data = super::fft::zeroed(n_az * n_rg);
-
-    // 2. SRC, 1/K_src = c R_ref f_η² / (2 v² f0³ D³), and the bulk RCMC at R_ref, together:
-    //    phase(f_τ, f_η) = 2π f_τ τ_bulk(f_η) − π f_τ² / K_src(f_η), coefficients per column.
-    let src = scene.processing.src;
-    let coefficients: Vec<(f64, f64)> = (0..n_az)
-        .map(|b| match d_of[b] {
-            Some(d) => {
-                let bulk_delay_s = 2.0 * r_ref * (1.0 / d - 1.0) / C_MPS;
-                let inv_ksrc = if src {
-                    C_MPS * r_ref * dopplers[b].powi(2) / (2.0 * v * v * f0.powi(3) * d.powi(3))
-                } else {
-                    0.0
-                };
-                (2.0 * PI * bulk_delay_s, PI * inv_ksrc)
-            }
-            None => (0.0, 0.0),
-        })
-        .collect();
-    buf.par_chunks_mut(n_az).enumerate().for_each_init(
-        || vec![0.0f64; n_az],
-        |phases, (j, row)| {
-            let f_tau = bin_frequency_hz(j, n_rg, fs);
-            let f_tau2 = f_tau * f_tau;
-            for (p, &(linear, quadratic)) in phases.iter_mut().zip(&coefficients) {
-                *p = linear * f_tau - quadratic * f_tau2;
-            }
-            rotate(row, phases);
-        },
-    );
-
-    // 3. Range IFFT, on [f_η][f_τ] rows, scaled 1/n_rg.
-    transpose(&buf, &mut data, n_rg, n_az);
-    fft_rows(&mut data, &rg.inverse);
-    let rg_scale = 1.0 / n_rg as f32;
-
-    // 4. Differential RCMC: output bin j takes the input at j + (r_j − R_ref)(1/D − 1) / Δr.
-    //    Only the swath's range bins are carried from here on, and they form the image.
     let (first, last) = swath_columns(scene, n_rg, grid.fast_time_start_s, fs);
     let n_keep = last - first + 1;
-    let interp = SincInterpolator::new(scene.processing.rcmc_taps);
     let dr = C_MPS / (2.0 * fs);
     let r_of = |j: usize| 0.5 * C_MPS * (grid.fast_time_start_s + j as f64 / fs);
-    // In place, row by row through a copy: output bin i of row b goes to column i, so the
-    //    kept bins are the first n_keep columns of the [f_η][f_τ] array.
-    data.par_chunks_mut(n_rg).enumerate().for_each_init(
-        || vec![Complex32::new(0.0, 0.0); n_rg],
-        |input, (b, row)| {
-            let Some(d) = d_of[b] else {
-                row[..n_keep].fill(Complex32::new(0.0, 0.0));
-                return;
-            };
-            input.copy_from_slice(row);
-            // pos(j) = j + (r_j − R_ref)(1/D − 1)/Δr is affine in j.
-            let stretch = 1.0 / d - 1.0;
-            let slope = 1.0 + stretch;
-            let offset = (r_of(0) - r_ref) * stretch / dr;
-            let start = first as f64 * slope + offset;
-            interp.resample_affine(input, start, slope, rg_scale, &mut row[..n_keep]);
-        },
-    );
 
-    // 5–7 as [r][f_η] rows.
-    let mut kept = buf;
-    kept.truncate(n_keep * n_az);
-    transpose_columns(&data, &mut kept, n_az, n_rg, 0..n_keep);
-
+    // The azimuth matched filter's weights (step 6), needed first to know which Doppler rows
+    // matter. The IFFT back to azimuth time for second-order MoCo and the final IFFT each want
+    // 1/n_az; both are linear, so the weights carry the two scales.
     let band_half_hz = 0.5 * scene.azimuth_band_hz();
     let second = second_order.map(SecondOrder::new);
-    // The IFFT back to azimuth time for second-order MoCo and the final IFFT each want 1/n_az;
-    // both are linear, so the matched filter's weights carry the two scales.
     let scale = match second {
         Some(_) => 1.0 / (n_az as f64 * n_az as f64),
         None => 1.0 / n_az as f64,
@@ -206,6 +156,146 @@ fn focus_core(
             }
         })
         .collect();
+    // Every step before second-order MoCo acts on each Doppler row alone, so without it a row
+    // that the matched filter zeroes needs no work at all. Second-order MoCo, in azimuth time,
+    // moves energy between Doppler rows, so with it every physical row is carried.
+    let needed: Vec<Option<f64>> = (0..n_az)
+        .map(|b| d_of[b].filter(|_| second.is_some() || weights[b] != 0.0))
+        .collect();
+
+    // Pass 1, on [f_τ][t] rows gathered block by block from the [t][f_τ] spectra:
+    //  - first-order MoCo: row j (range frequency f0 + f_τ) times exp(+j4π (f0 + f_τ)
+    //    Δr_ref(t_k) / c) along pulses k (MODEL.md §6);
+    //  - azimuth FFT;
+    //  - SRC, 1/K_src = c R_ref f_η² / (2 v² f0³ D³), and the bulk RCMC at R_ref, together:
+    //    phase(f_τ, f_η) = 2π f_τ τ_bulk(f_η) − π f_τ² / K_src(f_η), coefficients per column.
+    let src = scene.processing.src;
+    let coefficients: Vec<(f64, f64)> = (0..n_az)
+        .map(|b| match needed[b] {
+            Some(d) => {
+                let bulk_delay_s = 2.0 * r_ref * (1.0 / d - 1.0) / C_MPS;
+                let inv_ksrc = if src {
+                    C_MPS * r_ref * dopplers[b].powi(2) / (2.0 * v * v * f0.powi(3) * d.powi(3))
+                } else {
+                    0.0
+                };
+                (2.0 * PI * bulk_delay_s, PI * inv_ksrc)
+            }
+            None => (0.0, 0.0),
+        })
+        .collect();
+    // Both phases are formed by recurrence from row to row (rows Δf apart) within a block,
+    // restarting exactly at each block's first row and where the bins wrap to negative
+    // frequencies: MoCo's is affine in f_τ, the SRC's quadratic, so its step advances by
+    // exp(−j2π Δf² / K_src) per row.
+    let df = fs / n_rg as f64;
+    let moco = first_order.map(|g| FirstOrder::new(g, df));
+    let src_curvature = Phasors::exact(
+        &coefficients
+            .iter()
+            .map(|&(_, quadratic)| -2.0 * quadratic * df * df)
+            .collect::<Vec<_>>(),
+    );
+    // Range frequencies outside the range filter's band are zero in every pulse: their rows
+    // stay zero, with no gather, MoCo, FFT or SRC.
+    let silent: Vec<bool> = spectrum.in_band.iter().map(|b| !b).collect();
+    let mut buf = std::mem::take(&mut workspace.spectra);
+    if buf.len() != n_az * n_rg {
+        buf = super::fft::zeroed(n_az * n_rg);
+    }
+    transpose_then(
+        &spectrum.data,
+        &mut buf,
+        n_az,
+        n_rg,
+        0..n_rg,
+        Some(&silent),
+        || {
+            (
+                vec![Complex32::new(0.0, 0.0); az_scratch_len],
+                vec![0.0f64; n_az],
+                [
+                    Phasors::ones(n_az),
+                    Phasors::ones(n_az),
+                    Phasors::ones(n_az),
+                ],
+            )
+        },
+        |(scratch, phases, [moco_now, src_now, src_step]), j0, block| {
+            let mut previous_hz = f64::INFINITY;
+            for (dj, row) in block.chunks_exact_mut(n_az).enumerate() {
+                if silent[j0 + dj] {
+                    // The recurrences restart at the next row that carries signal.
+                    previous_hz = f64::INFINITY;
+                    continue;
+                }
+                let f_tau = bin_frequency_hz(j0 + dj, n_rg, fs);
+                let restart = f_tau < previous_hz;
+                previous_hz = f_tau;
+                if let Some(moco) = &moco {
+                    if restart {
+                        moco.phases(f_tau, phases);
+                        moco_now.set(phases);
+                    }
+                    rotate_affine(row, None, moco_now, moco.step());
+                }
+                az.forward.process_with_scratch(row, scratch);
+                if restart {
+                    let src_phase =
+                        |f: f64, (linear, quadratic): (f64, f64)| linear * f - quadratic * f * f;
+                    for (p, &c) in phases.iter_mut().zip(&coefficients) {
+                        *p = src_phase(f_tau, c);
+                    }
+                    src_now.set(phases);
+                    for (p, &c) in phases.iter_mut().zip(&coefficients) {
+                        *p = src_phase(f_tau + df, c) - src_phase(f_tau, c);
+                    }
+                    src_step.set(phases);
+                }
+                rotate_affine(row, None, src_now, src_step);
+                src_step.advance(&src_curvature);
+            }
+        },
+    );
+    // Pass 2, on [f_η][f_τ] rows gathered block by block: range IFFT (scaled 1/n_rg), then
+    // the differential RCMC: output bin j takes the input at j + (r_j − R_ref)(1/D − 1) / Δr.
+    // Only the swath's range bins are kept, as [f_η][r] rows of the image buffer.
+    let interp = SincInterpolator::new(scene.processing.rcmc_taps);
+    let rg_scale = 1.0 / n_rg as f32;
+    let mut image = super::fft::zeroed(n_az * n_keep);
+    transpose_into(
+        &buf,
+        n_rg,
+        n_az,
+        0..n_az,
+        &mut image,
+        n_keep,
+        || vec![Complex32::new(0.0, 0.0); rg_scratch_len],
+        |scratch, b0, block, out| {
+            for (db, (row, out_row)) in block
+                .chunks_exact_mut(n_rg)
+                .zip(out.chunks_exact_mut(n_keep))
+                .enumerate()
+            {
+                let Some(d) = needed[b0 + db] else {
+                    out_row.fill(Complex32::new(0.0, 0.0));
+                    continue;
+                };
+                rg.inverse.process_with_scratch(row, scratch);
+                // pos(j) = j + (r_j − R_ref)(1/D − 1)/Δr is affine in j.
+                let stretch = 1.0 / d - 1.0;
+                let slope = 1.0 + stretch;
+                let offset = (r_of(0) - r_ref) * stretch / dr;
+                let start = first as f64 * slope + offset;
+                interp.resample_affine(row, start, slope, rg_scale, out_row);
+            }
+        },
+    );
+    workspace.spectra = buf;
+
+    // Pass 3, on the [r][f_η] columns of the image buffer, in place: second-order MoCo
+    // (optional), the azimuth matched filter, the azimuth IFFT; the columns written back are
+    // the image's [t][r] rows.
     // Outside the processed band the weight is zero and the phase does not matter.
     let migration: Vec<f64> = (0..n_az)
         .map(|b| {
@@ -216,47 +306,51 @@ fn focus_core(
             }
         })
         .collect();
-    let scratch_len = az
-        .forward
-        .get_inplace_scratch_len()
-        .max(az.inverse.get_inplace_scratch_len());
-    kept.par_chunks_mut(n_az).enumerate().for_each_init(
+    let mf_step = Phasors::exact(
+        &migration
+            .iter()
+            .map(|&d| 4.0 * PI * dr * f0 * d / C_MPS)
+            .collect::<Vec<_>>(),
+    );
+    columns_in_place(
+        &mut image,
+        n_az,
+        n_keep,
         || {
             (
-                vec![Complex32::new(0.0, 0.0); scratch_len],
+                vec![Complex32::new(0.0, 0.0); az_scratch_len],
                 vec![0.0f64; n_az],
+                Phasors::ones(n_az),
             )
         },
-        |(scratch, phases), (i, row)| {
-            let r = r_of(first + i);
-            if let Some(second) = &second {
+        |(scratch, phases, mf_now), i0, block| {
+            for (di, row) in block.chunks_exact_mut(n_az).enumerate() {
+                let r = r_of(first + i0 + di);
+                if let Some(second) = &second {
+                    az.inverse.process_with_scratch(row, scratch);
+                    second.apply_with(row, r, phases);
+                    az.forward.process_with_scratch(row, scratch);
+                }
+                // + π/4: the stationary-phase constant of the azimuth spectrum. The azimuth
+                // phase −4π R(t)/λ has a negative second derivative −(4π/λ) v² cos³φ / R0, so
+                // ∫ e^{jφ(t)} dt ≈ sqrt(2π/|φ''|) e^{jφ(t*)} e^{−jπ/4} (C&W §3.3, the
+                // principle of stationary phase): without it a target's peak phase would be
+                // −π/4, not the phase of its σ, and would differ by π/4 from the exact
+                // backprojection image. The phase is affine in r: by recurrence along the
+                // block's range bins.
+                if di == 0 {
+                    let k = 4.0 * PI * r * f0 / C_MPS;
+                    for (p, &d) in phases.iter_mut().zip(&migration) {
+                        *p = k * d + FRAC_PI_4;
+                    }
+                    mf_now.set(phases);
+                }
+                rotate_affine(row, Some(&weights), mf_now, &mf_step);
                 az.inverse.process_with_scratch(row, scratch);
-                second.apply_with(row, r, phases);
-                az.forward.process_with_scratch(row, scratch);
             }
-            // + π/4: the stationary-phase constant of the azimuth spectrum. The azimuth
-            // phase −4π R(t)/λ has a negative second derivative −(4π/λ) v² cos³φ / R0, so
-            // ∫ e^{jφ(t)} dt ≈ sqrt(2π/|φ''|) e^{jφ(t*)} e^{−jπ/4} (C&W §3.3, the principle
-            // of stationary phase): without it a target's peak phase would be −π/4, not the
-            // phase of its σ, and would differ by π/4 from the exact backprojection image.
-            let k = 4.0 * PI * r * f0 / C_MPS;
-            for (p, &d) in phases.iter_mut().zip(&migration) {
-                *p = k * d + FRAC_PI_4;
-            }
-            rotate(row, phases);
-            for (s, &w) in row.iter_mut().zip(&weights) {
-                *s *= w;
-            }
-            az.inverse.process_with_scratch(row, scratch);
         },
     );
 
-    // The image takes the second buffer, the workspace keeps the first.
-    let mut image = data;
-    image.truncate(n_keep * n_az);
-    image.shrink_to_fit();
-    transpose(&kept, &mut image, n_keep, n_az);
-    workspace.spectra = kept;
     Slc {
         grid: ImageGrid {
             n_az,

@@ -19,14 +19,27 @@ pub const FRACTIONS: usize = 1024;
 /// edge is at 75/180 = 0.417); β = 6 is better below 0.3 but falls to −33 dB at 0.4.
 pub const KAISER_BETA: f64 = 4.0;
 
+/// Fractional bits of the fixed-point positions: a row position `pos` is held as
+/// `round(pos · 2³²)` in an `i64`, so that positions affine in the output index are exact sums
+/// and the kernel's base sample and table row come from shifts (rows up to 2³¹ samples).
+const POSITION_BITS: u32 = 32;
+/// log2 of [`FRACTIONS`].
+const FRACTION_BITS: u32 = FRACTIONS.trailing_zeros();
+const _: () = assert!(FRACTIONS == 1 << FRACTION_BITS);
+
 /// A tabulated windowed-sinc interpolator.
+///
+/// Every output is `(Σ_even + Σ_odd) · scale`: the taps' products summed in order in two
+/// accumulators, even taps and odd taps, then added. The single-output path, the portable
+/// four-output path and the AVX2 path all do exactly these operations (Rust contracts no
+/// multiply-add), so they agree to the bit.
 #[derive(Debug, Clone)]
 pub struct SincInterpolator {
     taps: usize,
     /// `(FRACTIONS + 1) × taps` weights; row `f` is for fractional offset `f / FRACTIONS`.
     table: Vec<f32>,
-    /// The same weights with each one twice, `(w0, w0, w1, w1, …)`, to multiply interleaved
-    /// `(re, im)` samples lane by lane.
+    /// The same weights with each one twice, `(w0, w0, w1, w1, …)`: one 64-bit lane holds a
+    /// tap's weight for both parts of a complex sample.
     paired: Vec<f32>,
 }
 
@@ -72,43 +85,67 @@ impl SincInterpolator {
         self.taps
     }
 
-    /// For fractional index `pos`: the row index of the kernel's first tap, and the table row
-    /// of the nearest tabulated fractional offset.
+    /// For a fixed-point position: the row index of the kernel's first tap, and the table row
+    /// of the nearest tabulated fractional offset (`FRACTIONS` means offset 1).
     #[inline(always)]
-    fn locate(&self, pos: f64) -> (isize, usize) {
-        // floor without the libm call that `f64::floor` is on the x86-64 baseline.
-        let truncated = pos as i64;
-        let base = truncated - ((truncated as f64) > pos) as i64;
-        let frac = pos - base as f64;
-        // frac ∈ [0, 1): adding ½ and truncating rounds to the nearest tabulated offset.
-        let f = ((frac * FRACTIONS as f64 + 0.5) as usize).min(FRACTIONS);
-        (base as isize - (self.taps as isize / 2 - 1), f)
+    fn locate(&self, pos_fixed: i64) -> (i64, usize) {
+        let base = pos_fixed >> POSITION_BITS;
+        let frac = (pos_fixed & ((1i64 << POSITION_BITS) - 1)) as u64;
+        let shift = POSITION_BITS - FRACTION_BITS;
+        let f = ((frac + (1u64 << (shift - 1))) >> shift) as usize;
+        (base - (self.taps as i64 / 2 - 1), f)
+    }
+
+    fn weights(&self, f: usize) -> &[f32] {
+        &self.table[f * self.taps..(f + 1) * self.taps]
     }
 
     /// The value of `row` at fractional index `pos`; samples beyond the row count as zero.
-    #[inline(always)]
     pub fn interpolate(&self, row: &[Complex32], pos: f64) -> Complex32 {
-        let (first, f) = self.locate(pos);
-        if first >= 0 && (first as usize + self.taps) <= row.len() {
+        self.at(row, to_fixed(pos), 1.0)
+    }
+
+    /// `scale · row(pos)`: one output, summed as the type's doc says.
+    #[inline(always)]
+    fn at(&self, row: &[Complex32], pos_fixed: i64, scale: f32) -> Complex32 {
+        let (first, f) = self.locate(pos_fixed);
+        let weights = self.weights(f);
+        let (mut even, mut odd) = (Complex32::new(0.0, 0.0), Complex32::new(0.0, 0.0));
+        if first >= 0 && first as usize + self.taps <= row.len() {
             let window = &row[first as usize..first as usize + self.taps];
-            if self.taps % 4 == 0 {
-                return self.dot_by_four(window, f);
+            for (s, w) in window.chunks_exact(2).zip(weights.chunks_exact(2)) {
+                even += s[0] * w[0];
+                odd += s[1] * w[1];
             }
-            let weights = &self.table[f * self.taps..(f + 1) * self.taps];
-            let mut acc = Complex32::new(0.0, 0.0);
-            for (s, w) in window.iter().zip(weights) {
-                acc += s * w;
-            }
-            acc
         } else {
-            self.interpolate_at_edge(row, first, f)
+            // The kernel overhangs the row: the missing samples are zero.
+            for (t, w) in weights.iter().enumerate() {
+                let i = first + t as i64;
+                let s = if i >= 0 && (i as usize) < row.len() {
+                    row[i as usize]
+                } else {
+                    Complex32::new(0.0, 0.0)
+                };
+                if t % 2 == 0 {
+                    even += s * w;
+                } else {
+                    odd += s * w;
+                }
+            }
         }
+        (even + odd) * scale
     }
 
     /// `out[i] = scale · row(start + i·slope)`: one RCMC output row, whose positions are affine
-    /// in the output index. On x86-64 with AVX2 the same code runs compiled for 256-bit vectors
-    /// (one register holds the eight lanes of [`Self::dot_by_four`]); the arithmetic, and so the
-    /// result, is the same on both paths.
+    /// in the output index (`0 < slope < 2`, as every RCMC stretch is).
+    ///
+    /// Four consecutive outputs whose kernels start on consecutive samples (all but one in
+    /// thousands, for the RCMC's stretches) are one FIR step: for each tap, four consecutive
+    /// samples times the four outputs' weights. On AVX2 one 256-bit register holds the four
+    /// outputs, with the weight broadcast when they share a table row and gathered from the
+    /// four rows by a 4 × 4 transpose when they do not; elsewhere the same lane-wise loop runs
+    /// portably. Each lane does the single output's operations, so every path gives the same
+    /// bits.
     pub fn resample_affine(
         &self,
         row: &[Complex32],
@@ -118,16 +155,14 @@ impl SincInterpolator {
         out: &mut [Complex32],
     ) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if self.taps % 4 == 0 && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
             unsafe { self.resample_affine_avx2(row, start, slope, scale, out) };
             return;
         }
-        self.resample_affine_portable(row, start, slope, scale, out);
+        self.resample_with(row, start, slope, scale, out, Self::group_portable);
     }
 
-    /// The AVX path: the interior inner products with 256-bit intrinsics, lane for lane the
-    /// same products, sums and final fold as [`dot_lanes`], so the result is bit-identical.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn resample_affine_avx2(
@@ -138,127 +173,152 @@ impl SincInterpolator {
         scale: f32,
         out: &mut [Complex32],
     ) {
-        use std::arch::x86_64::*;
-        if self.taps % 4 != 0 {
-            self.resample_affine_portable(row, start, slope, scale, out);
-            return;
-        }
-        let taps = self.taps;
-        let x = interleaved(row);
-        for (i, o) in out.iter_mut().enumerate() {
-            let (first, f) = self.locate(start + i as f64 * slope);
-            if first < 0 || first as usize + taps > row.len() {
-                *o = self.interpolate_at_edge(row, first, f) * scale;
-                continue;
-            }
-            let xs = &x[2 * first as usize..2 * (first as usize + taps)];
-            let ws = &self.paired[2 * f * taps..2 * (f + 1) * taps];
-            // SAFETY: AVX is enabled for this function; every load reads 8 f32 inside `xs` or
-            // `ws`, both `2·taps` long with `taps` a multiple of 4.
-            unsafe {
-                let mut acc = _mm256_setzero_ps();
-                for g in 0..taps / 4 {
-                    let xv = _mm256_loadu_ps(xs.as_ptr().add(8 * g));
-                    let wv = _mm256_loadu_ps(ws.as_ptr().add(8 * g));
-                    acc = _mm256_add_ps(acc, _mm256_mul_ps(xv, wv));
-                }
-                // [a0+a4, a1+a5, a2+a6, a3+a7], then (a0+a4)+(a2+a6) and (a1+a5)+(a3+a7).
-                let half = _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps(acc, 1));
-                let folded = _mm_add_ps(half, _mm_movehl_ps(half, half));
-                let mut pair = [0.0f32; 4];
-                _mm_storeu_ps(pair.as_mut_ptr(), folded);
-                *o = Complex32::new(pair[0], pair[1]) * scale;
-            }
-        }
+        self.resample_with(
+            row,
+            start,
+            slope,
+            scale,
+            out,
+            |me, window, f, scale, out| {
+                // SAFETY: this closure runs only inside the AVX2-enabled caller, with
+                // `taps % 4 == 0` (checked by `resample_affine`).
+                unsafe { me.group_avx2(window, f, scale, out) }
+            },
+        );
     }
 
+    /// The loop shared by both paths; `group(self, window, table_rows, scale, out4)` computes
+    /// four outputs from the `taps + 3` samples starting at the first one's first tap.
     #[inline(always)]
-    fn resample_affine_portable(
+    fn resample_with(
         &self,
         row: &[Complex32],
         start: f64,
         slope: f64,
         scale: f32,
         out: &mut [Complex32],
+        group: impl Fn(&Self, &[Complex32], [usize; 4], f32, &mut [Complex32]),
     ) {
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = self.interpolate(row, start + i as f64 * slope) * scale;
-        }
-    }
-
-    /// The inner product of `window` with weight row `f`, four taps at a time in eight
-    /// independent `(re, im)` lanes: a lane-wise loop that the compiler vectorises, and eight
-    /// short dependency chains instead of one long one. The common tap counts get a loop of
-    /// constant length, which unrolls into whole-register loads.
-    #[inline(always)]
-    fn dot_by_four(&self, window: &[Complex32], f: usize) -> Complex32 {
-        let weights = &self.paired[2 * f * self.taps..2 * (f + 1) * self.taps];
-        match self.taps {
-            8 => dot_lanes::<2>(window, weights),
-            16 => dot_lanes::<4>(window, weights),
-            32 => dot_lanes::<8>(window, weights),
-            _ => {
-                let mut acc = [0.0f32; 8];
-                for (s, w) in window.chunks_exact(4).zip(weights.chunks_exact(8)) {
-                    accumulate_four(&mut acc, s, w);
+        let start_fixed = to_fixed(start);
+        let slope_fixed = to_fixed(slope);
+        // With 0 < slope < 2 every step advances the kernel by 0, 1 or 2 samples, and never
+        // by both 0 and 2 (that needs slope < 1 and slope > 1), so a first and last kernel
+        // three samples apart mean one sample per step.
+        let grouped = slope_fixed > 0 && slope_fixed < 2 << POSITION_BITS;
+        let taps = self.taps as i64;
+        let n = out.len();
+        let mut i = 0;
+        while i < n {
+            let pos = start_fixed + i as i64 * slope_fixed;
+            if grouped && i + 4 <= n {
+                let (first, f0) = self.locate(pos);
+                let (last, f3) = self.locate(pos + 3 * slope_fixed);
+                if last == first + 3 && first >= 0 && last + taps <= row.len() as i64 {
+                    let f1 = self.locate(pos + slope_fixed).1;
+                    let f2 = self.locate(pos + 2 * slope_fixed).1;
+                    let window = &row[first as usize..(last + taps) as usize];
+                    group(self, window, [f0, f1, f2, f3], scale, &mut out[i..i + 4]);
+                    i += 4;
+                    continue;
                 }
-                fold_lanes(&acc)
+            }
+            out[i] = self.at(row, pos, scale);
+            i += 1;
+        }
+    }
+
+    /// Four outputs `out[k] = scale · Σ_t window[k + t] · w_{f_k}[t]`, lane by lane the
+    /// operations of [`Self::at`].
+    #[inline(always)]
+    fn group_portable(
+        &self,
+        window: &[Complex32],
+        f: [usize; 4],
+        scale: f32,
+        out: &mut [Complex32],
+    ) {
+        let weights = f.map(|f| self.weights(f));
+        let mut even = [Complex32::new(0.0, 0.0); 4];
+        let mut odd = [Complex32::new(0.0, 0.0); 4];
+        for t in (0..self.taps).step_by(2) {
+            for k in 0..4 {
+                even[k] += window[k + t] * weights[k][t];
+                odd[k] += window[k + t + 1] * weights[k][t + 1];
             }
         }
+        for k in 0..4 {
+            out[k] = (even[k] + odd[k]) * scale;
+        }
     }
 
-    /// [`Self::interpolate`] where the kernel overhangs the row: missing samples are zero.
-    #[cold]
-    fn interpolate_at_edge(&self, row: &[Complex32], first: isize, f: usize) -> Complex32 {
-        let weights = &self.table[f * self.taps..(f + 1) * self.taps];
-        let mut acc = Complex32::new(0.0, 0.0);
-        for (t, w) in weights.iter().enumerate() {
-            let i = first + t as isize;
-            if i >= 0 && (i as usize) < row.len() {
-                acc += row[i as usize] * w;
+    /// [`Self::group_portable`] with one 256-bit register holding the four outputs' `(re, im)`.
+    ///
+    /// # Safety
+    /// AVX2 is available and `taps % 4 == 0`.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn group_avx2(
+        &self,
+        window: &[Complex32],
+        f: [usize; 4],
+        scale: f32,
+        out: &mut [Complex32],
+    ) {
+        use std::arch::x86_64::*;
+        let taps = self.taps;
+        assert!(window.len() >= taps + 3 && out.len() >= 4 && taps % 4 == 0);
+        let x = window.as_ptr().cast::<f32>();
+        // SAFETY: AVX2 is enabled for this function. Sample load `t` reads the eight f32 of
+        // `window[t..t + 4]`, inside `window` by the assertion; weight loads read eight f32 of
+        // a `2·taps`-long paired row (`taps % 4 == 0`); the store writes `out[..4]`.
+        unsafe {
+            let sample = |t: usize| _mm256_loadu_ps(x.add(2 * t));
+            let mut even = _mm256_setzero_ps();
+            let mut odd = _mm256_setzero_ps();
+            if f[0] == f[3] {
+                let w = self.table.as_ptr().add(f[0] * taps);
+                for t in (0..taps).step_by(2) {
+                    even = _mm256_add_ps(even, _mm256_mul_ps(sample(t), _mm256_set1_ps(*w.add(t))));
+                    odd = _mm256_add_ps(
+                        odd,
+                        _mm256_mul_ps(sample(t + 1), _mm256_set1_ps(*w.add(t + 1))),
+                    );
+                }
+            } else {
+                let rows = f.map(|f| self.paired.as_ptr().add(2 * f * taps));
+                for q in (0..taps).step_by(4) {
+                    // Row k's weights for taps q..q + 4 as four 64-bit pairs; the transpose
+                    // gives, for each tap, the four rows' pairs: the four lanes' weights.
+                    let r = rows.map(|p| _mm256_castps_pd(_mm256_loadu_ps(p.add(2 * q))));
+                    let t0 = _mm256_unpacklo_pd(r[0], r[1]);
+                    let t1 = _mm256_unpackhi_pd(r[0], r[1]);
+                    let t2 = _mm256_unpacklo_pd(r[2], r[3]);
+                    let t3 = _mm256_unpackhi_pd(r[2], r[3]);
+                    let w = [
+                        _mm256_permute2f128_pd(t0, t2, 0x20),
+                        _mm256_permute2f128_pd(t1, t3, 0x20),
+                        _mm256_permute2f128_pd(t0, t2, 0x31),
+                        _mm256_permute2f128_pd(t1, t3, 0x31),
+                    ]
+                    .map(|v| _mm256_castpd_ps(v));
+                    even = _mm256_add_ps(even, _mm256_mul_ps(sample(q), w[0]));
+                    odd = _mm256_add_ps(odd, _mm256_mul_ps(sample(q + 1), w[1]));
+                    even = _mm256_add_ps(even, _mm256_mul_ps(sample(q + 2), w[2]));
+                    odd = _mm256_add_ps(odd, _mm256_mul_ps(sample(q + 3), w[3]));
+                }
             }
-        }
-        acc
-    }
-}
-
-/// The `(re, im)` pairs of a complex slice as one `f32` slice, `2·len` long.
-#[inline(always)]
-fn interleaved(samples: &[Complex32]) -> &[f32] {
-    // SAFETY: `Complex<f32>` is `#[repr(C)]` with fields `re, im`, so a slice of `n` of them
-    // is `2n` contiguous, aligned `f32`s, borrowed for the same lifetime.
-    unsafe { std::slice::from_raw_parts(samples.as_ptr().cast::<f32>(), 2 * samples.len()) }
-}
-
-/// `Σ window[t] · weight[t]` over `4·GROUPS` taps, `weights` paired as in
-/// [`SincInterpolator`].
-#[inline(always)]
-fn dot_lanes<const GROUPS: usize>(window: &[Complex32], weights: &[f32]) -> Complex32 {
-    let x = &interleaved(window)[..8 * GROUPS];
-    let w = &weights[..8 * GROUPS];
-    let mut acc = [0.0f32; 8];
-    for g in 0..GROUPS {
-        for l in 0..8 {
-            acc[l] += x[8 * g + l] * w[8 * g + l];
+            let sum = _mm256_mul_ps(_mm256_add_ps(even, odd), _mm256_set1_ps(scale));
+            _mm256_storeu_ps(out.as_mut_ptr().cast::<f32>(), sum);
         }
     }
-    fold_lanes(&acc)
 }
 
+/// `round(pos · 2³²)`.
 #[inline(always)]
-fn accumulate_four(acc: &mut [f32; 8], s: &[Complex32], w: &[f32]) {
-    let x = interleaved(s);
-    for l in 0..8 {
-        acc[l] += x[l] * w[l];
-    }
-}
-
-#[inline(always)]
-fn fold_lanes(acc: &[f32; 8]) -> Complex32 {
-    Complex32::new(
-        (acc[0] + acc[4]) + (acc[2] + acc[6]),
-        (acc[1] + acc[5]) + (acc[3] + acc[7]),
-    )
+fn to_fixed(pos: f64) -> i64 {
+    let scaled = pos * (1u64 << POSITION_BITS) as f64;
+    // Round half away from zero without libm: truncate `scaled ± ½`.
+    (scaled + 0.5f64.copysign(scaled)) as i64
 }
 
 #[cfg(test)]
@@ -306,9 +366,11 @@ mod tests {
         );
     }
 
-    /// The four-lane inner product (taps divisible by 4), the plain one (other even taps) and
-    /// the edge path all equal the weighted sum they stand for, and a row resampled at affine
-    /// positions equals point-by-point interpolation.
+    /// The single-output path (interior and edge) equals the weighted sum it stands for, and
+    /// a row resampled at affine positions equals point-by-point interpolation to the bit, on
+    /// the AVX2 path and the portable one, with slopes that form four-output groups (the RCMC's
+    /// `1 ± 2⁻¹⁴`) and one that never does. The positions are dyadic, so `start + i·slope` is
+    /// exact in f64 and both sides interpolate at the same point.
     #[test]
     fn every_path_computes_the_weighted_sum() {
         let row: Vec<Complex32> = (0..80)
@@ -332,11 +394,29 @@ mod tests {
                     "taps {taps}, pos {pos}: {got} against {want}"
                 );
             }
-            let mut out = vec![Complex32::new(0.0, 0.0); 70];
-            interp.resample_affine(&row, 1.7, 1.003, 0.5, &mut out);
-            for (i, o) in out.iter().enumerate() {
-                let want = interp.interpolate(&row, 1.7 + i as f64 * 1.003) * 0.5;
-                assert_eq!(*o, want, "taps {taps}, output {i}");
+            let tiny = 1.0 / 16384.0;
+            for (start, slope) in [
+                (1.6875, 1.0 + tiny),
+                (-3.25, 1.0 - tiny),
+                (0.5078125, 1.0),
+                (1.6875, 1.0 + 3.0 / 1024.0),
+            ] {
+                let mut out = vec![Complex32::new(0.0, 0.0); 70];
+                let mut portable = out.clone();
+                interp.resample_affine(&row, start, slope, 0.5, &mut out);
+                interp.resample_with(
+                    &row,
+                    start,
+                    slope,
+                    0.5,
+                    &mut portable,
+                    SincInterpolator::group_portable,
+                );
+                for (i, (o, p)) in out.iter().zip(&portable).enumerate() {
+                    let want = interp.interpolate(&row, start + i as f64 * slope) * 0.5;
+                    assert_eq!(*o, want, "taps {taps}, slope {slope}, output {i}");
+                    assert_eq!(*p, want, "portable: taps {taps}, slope {slope}, output {i}");
+                }
             }
         }
     }
