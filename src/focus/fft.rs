@@ -326,40 +326,60 @@ unsafe fn copy_transposed_avx2(
 ) {
     use std::arch::x86_64::*;
     let (rows4, cols4) = (n_rows & !3, n_cols & !3);
-    // SAFETY: every load reads four complex values of source rows r..r + 4 from column c,
-    // every store writes four of destination rows c..c + 4 from column r: all inside the
-    // regions the caller vouches for; the remainders go element by element.
+    // One 4 × 4 tile: source rows r..r + 4 at column c to destination rows c..c + 4 at r.
+    let tile = |r: usize, c: usize| {
+        // SAFETY: the four loads read four complex values of source rows r..r + 4 from column
+        // c, the four stores write four of destination rows c..c + 4 from column r, inside the
+        // regions the caller vouches for (r + 4 ≤ n_rows, c + 4 ≤ n_cols at every call).
+        unsafe {
+            let load = |k: usize| _mm256_loadu_pd(src.add((r + k) * src_stride + c).cast());
+            let (a0, a1, a2, a3) = (load(0), load(1), load(2), load(3));
+            let t0 = _mm256_unpacklo_pd(a0, a1);
+            let t1 = _mm256_unpackhi_pd(a0, a1);
+            let t2 = _mm256_unpacklo_pd(a2, a3);
+            let t3 = _mm256_unpackhi_pd(a2, a3);
+            let store = |k: usize, v| _mm256_storeu_pd(dst.add((c + k) * dst_stride + r).cast(), v);
+            store(0, _mm256_permute2f128_pd(t0, t2, 0x20));
+            store(1, _mm256_permute2f128_pd(t1, t3, 0x20));
+            store(2, _mm256_permute2f128_pd(t0, t2, 0x31));
+            store(3, _mm256_permute2f128_pd(t1, t3, 0x31));
+        }
+    };
+    // The inner loop runs along the short side, so that the strided side, the one in main
+    // memory, is read (a gather: few long columns) or written (a scatter: few long rows) a
+    // whole short run at a time, in whole cache lines.
+    // SAFETY (both orders): every tile lies inside the regions, the remainders go element by
+    // element inside them too.
     unsafe {
-        for r in (0..rows4).step_by(4) {
-            // The source rows are a row stride apart, beyond what the hardware prefetchers
-            // follow: ask for the rows PREFETCH_ROWS ahead, one request per cache line.
-            if r + PREFETCH_ROWS + 4 <= n_rows {
-                for k in 0..4 {
-                    let row = src.add((r + PREFETCH_ROWS + k) * src_stride).cast::<i8>();
-                    let mut offset = 0;
-                    while offset < n_cols * 8 {
-                        _mm_prefetch::<_MM_HINT_T0>(row.add(offset));
-                        offset += 64;
+        if n_cols <= n_rows {
+            for r in (0..rows4).step_by(4) {
+                // The source rows are a row stride apart, beyond what the hardware prefetchers
+                // follow: ask for the rows PREFETCH_ROWS ahead, one request per cache line.
+                if r + PREFETCH_ROWS + 4 <= n_rows {
+                    for k in 0..4 {
+                        let row = src.add((r + PREFETCH_ROWS + k) * src_stride).cast::<i8>();
+                        let mut offset = 0;
+                        while offset < n_cols * 8 {
+                            _mm_prefetch::<_MM_HINT_T0>(row.add(offset));
+                            offset += 64;
+                        }
                     }
                 }
+                for c in (0..cols4).step_by(4) {
+                    tile(r, c);
+                }
+                copy_transposed_scalar(src, src_stride, dst, dst_stride, r, r + 4, cols4, n_cols);
             }
+            copy_transposed_scalar(src, src_stride, dst, dst_stride, rows4, n_rows, 0, n_cols);
+        } else {
             for c in (0..cols4).step_by(4) {
-                let load = |k: usize| _mm256_loadu_pd(src.add((r + k) * src_stride + c).cast());
-                let (a0, a1, a2, a3) = (load(0), load(1), load(2), load(3));
-                let t0 = _mm256_unpacklo_pd(a0, a1);
-                let t1 = _mm256_unpackhi_pd(a0, a1);
-                let t2 = _mm256_unpacklo_pd(a2, a3);
-                let t3 = _mm256_unpackhi_pd(a2, a3);
-                let store =
-                    |k: usize, v| _mm256_storeu_pd(dst.add((c + k) * dst_stride + r).cast(), v);
-                store(0, _mm256_permute2f128_pd(t0, t2, 0x20));
-                store(1, _mm256_permute2f128_pd(t1, t3, 0x20));
-                store(2, _mm256_permute2f128_pd(t0, t2, 0x31));
-                store(3, _mm256_permute2f128_pd(t1, t3, 0x31));
+                for r in (0..rows4).step_by(4) {
+                    tile(r, c);
+                }
+                copy_transposed_scalar(src, src_stride, dst, dst_stride, rows4, n_rows, c, c + 4);
             }
-            copy_transposed_scalar(src, src_stride, dst, dst_stride, r, r + 4, cols4, n_cols);
+            copy_transposed_scalar(src, src_stride, dst, dst_stride, 0, n_rows, cols4, n_cols);
         }
-        copy_transposed_scalar(src, src_stride, dst, dst_stride, rows4, n_rows, 0, n_cols);
     }
 }
 
