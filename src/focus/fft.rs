@@ -310,10 +310,6 @@ unsafe fn copy_transposed_scalar(
     }
 }
 
-/// How far ahead, in source rows, the AVX2 transposing copy prefetches.
-#[cfg(target_arch = "x86_64")]
-const PREFETCH_ROWS: usize = 16;
-
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn copy_transposed_avx2(
@@ -353,18 +349,6 @@ unsafe fn copy_transposed_avx2(
     unsafe {
         if n_cols <= n_rows {
             for r in (0..rows4).step_by(4) {
-                // The source rows are a row stride apart, beyond what the hardware prefetchers
-                // follow: ask for the rows PREFETCH_ROWS ahead, one request per cache line.
-                if r + PREFETCH_ROWS + 4 <= n_rows {
-                    for k in 0..4 {
-                        let row = src.add((r + PREFETCH_ROWS + k) * src_stride).cast::<i8>();
-                        let mut offset = 0;
-                        while offset < n_cols * 8 {
-                            _mm_prefetch::<_MM_HINT_T0>(row.add(offset));
-                            offset += 64;
-                        }
-                    }
-                }
                 for c in (0..cols4).step_by(4) {
                     tile(r, c);
                 }
