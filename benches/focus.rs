@@ -11,15 +11,17 @@
 //! Run: `cargo bench --bench focus` (about 3 minutes); compare the medians within one run.
 
 use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
-use num_complex::Complex32;
+
+#[path = "support/strip.rs"]
+mod strip;
 use rustfft::FftPlanner;
 use sarmoco::echo;
-use sarmoco::focus::fft::{self, fft_rows};
 use sarmoco::focus::{range_compression, range_doppler};
 use sarmoco::moco::MocoGeometry;
 use sarmoco::pipeline;
 use sarmoco::scene::{self, Scene};
 use std::hint::black_box;
+use strip::Strip;
 
 fn true_track(scene: &Scene) -> Vec<[f64; 3]> {
     pipeline::true_motion(scene)
@@ -57,28 +59,10 @@ fn bench_echo(c: &mut Criterion) {
     g.finish();
 }
 
-fn bench_scene() -> Scene {
-    // Metre-scale motion so that both MoCo steps do real work.
-    scene::load(
-        "bench",
-        &["motion.cross_track=[{amplitude_m = 3.0, frequency_hz = 0.1}, {amplitude_m = 2.0, frequency_hz = 0.4}]".into()],
-    )
-    .unwrap()
-}
-
 fn bench_range_doppler(c: &mut Criterion) {
-    let scene = bench_scene();
-    let track = true_track(&scene);
-    let raw = echo::synthesize(&scene, &track);
-    let grid = raw.grid;
-    let geometry = MocoGeometry::new(&scene, track.clone());
-    let (first, last) = range_doppler::swath_columns(
-        &scene,
-        grid.n_rg,
-        grid.fast_time_start_s,
-        grid.sample_rate_hz,
-    );
-    let n_keep = last - first + 1;
+    let strip = Strip::new();
+    let scene = &strip.scene;
+    let raw = &strip.raw;
     let mut g = c.benchmark_group("range_doppler_4096");
     g.sample_size(10);
     g.measurement_time(std::time::Duration::from_secs(40));
@@ -86,7 +70,7 @@ fn bench_range_doppler(c: &mut Criterion) {
         let mut planner = FftPlanner::new();
         b.iter(|| {
             black_box(range_compression::compress(
-                &raw,
+                raw,
                 &scene.radar,
                 &scene.processing.range_window,
                 scene.processing.range_filter,
@@ -94,72 +78,21 @@ fn bench_range_doppler(c: &mut Criterion) {
             ))
         })
     });
-    // What `pipeline::run` does per strategy, after the shared echo: range compression in the
-    // echo's own buffer (the raw copy is made outside the timed part, as the pipeline owns its
-    // echo), then both MoCo steps, RCMC and azimuth compression, with the focuser's workspace
-    // reused from call to call as it is across strategies.
+    // The raw copy is made outside the timed part, as the pipeline owns its echo.
     g.bench_function("focus", |b| {
         let mut planner = FftPlanner::new();
         let mut workspace = range_doppler::FocusWorkspace::default();
         b.iter_batched(
-            || {
-                // Through `fft::zeroed`, as `echo::synthesize` allocates the pipeline's echo
-                // (huge pages on Linux), not a plain clone.
-                let mut data = fft::zeroed(raw.data.len());
-                data.copy_from_slice(&raw.data);
-                echo::RawEcho {
-                    grid: raw.grid,
-                    data,
-                }
-            },
-            |raw| {
-                let spectrum = range_compression::compress_owned(
-                    raw,
-                    &scene.radar,
-                    &scene.processing.range_window,
-                    scene.processing.range_filter,
-                    &mut planner,
-                );
-                black_box(range_doppler::focus_estimated(
-                    &spectrum,
-                    &scene,
-                    Some(&geometry),
-                    &mut workspace,
-                    &mut planner,
-                ))
-            },
+            || strip.raw_copy(),
+            |raw| black_box(strip.focus(raw, &mut workspace, &mut planner)),
             BatchSize::LargeInput,
         )
     });
-    // The FFT passes the focus makes: range forward (compression), azimuth forward over the
-    // range-frequency rows inside the range band (the focuser skips the others, which are
-    // zero), range inverse, then on the kept swath rows the second-order pair (azimuth
-    // inverse + forward) and the final azimuth inverse.
-    let n_band = range_compression::matched_filter(
-        &scene.radar,
-        &scene.processing.range_window,
-        scene.processing.range_filter,
-        &grid,
-        &mut FftPlanner::new(),
-    )
-    .iter()
-    .filter(|h| **h != Complex32::new(0.0, 0.0))
-    .count();
     g.bench_function("fft_floor", |b| {
-        let mut planner = FftPlanner::<f32>::new();
-        let rg_f = planner.plan_fft_forward(grid.n_rg);
-        let rg_i = planner.plan_fft_inverse(grid.n_rg);
-        let az_f = planner.plan_fft_forward(grid.n_az);
-        let az_i = planner.plan_fft_inverse(grid.n_az);
-        let mut data: Vec<Complex32> = raw.data.clone();
+        let plans = strip.floor_plans(&mut FftPlanner::new());
+        let mut data = raw.data.clone();
         b.iter(|| {
-            fft_rows(&mut data, &rg_f);
-            fft_rows(&mut data[..n_band * grid.n_az], &az_f);
-            fft_rows(&mut data, &rg_i);
-            let kept = &mut data[..n_keep * grid.n_az];
-            fft_rows(kept, &az_i);
-            fft_rows(kept, &az_f);
-            fft_rows(kept, &az_i);
+            strip.floor(&mut data, &plans);
             black_box(&data);
         })
     });

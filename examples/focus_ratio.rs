@@ -3,17 +3,18 @@
 //! focus, so that both see the same machine state. On a shared 2-core machine, whose speed
 //! drifts by tens of percent from minute to minute, that ratio is steadier than the ratio of
 //! two criterion medians taken a minute apart. The passes and the set-up are those of
-//! `benches/focus.rs` (`range_doppler_4096/focus` and `fft_floor`).
+//! `benches/focus.rs` (`range_doppler_4096/focus` and `fft_floor`), from the same file,
+//! `benches/support/strip.rs`.
 //!
 //! Run: `cargo run --release --example focus_ratio -- 20` (rounds; default 10).
 
-use num_complex::Complex32;
+#[path = "../benches/support/strip.rs"]
+mod strip;
+
 use rustfft::FftPlanner;
-use sarmoco::focus::fft::{self, fft_rows};
-use sarmoco::focus::{range_compression, range_doppler};
-use sarmoco::moco::MocoGeometry;
-use sarmoco::{echo, pipeline, scene};
+use sarmoco::focus::range_doppler::FocusWorkspace;
 use std::time::Instant;
+use strip::Strip;
 
 fn main() {
     let rounds: usize = match std::env::args().nth(1).map(|a| a.parse()) {
@@ -24,73 +25,20 @@ fn main() {
             std::process::exit(2);
         }
     };
-    // Metre-scale motion so that both MoCo steps do real work, as in the bench.
-    let scene = scene::load(
-        "bench",
-        &["motion.cross_track=[{amplitude_m = 3.0, frequency_hz = 0.1}, {amplitude_m = 2.0, frequency_hz = 0.4}]".into()],
-    )
-    .expect("the built-in bench scene loads");
-    let track = pipeline::true_motion(&scene)
-        .expect("the bench trajectory")
-        .2
-        .position_m;
-    let raw = echo::synthesize(&scene, &track);
-    let grid = raw.grid;
-    let geometry = MocoGeometry::new(&scene, track);
-    let (first, last) = range_doppler::swath_columns(
-        &scene,
-        grid.n_rg,
-        grid.fast_time_start_s,
-        grid.sample_rate_hz,
-    );
-    let n_keep = last - first + 1;
+    let strip = Strip::new();
     let mut planner = FftPlanner::new();
-    let n_band = range_compression::matched_filter(
-        &scene.radar,
-        &scene.processing.range_window,
-        scene.processing.range_filter,
-        &grid,
-        &mut planner,
-    )
-    .iter()
-    .filter(|h| **h != Complex32::new(0.0, 0.0))
-    .count();
-    let rg_f = planner.plan_fft_forward(grid.n_rg);
-    let rg_i = planner.plan_fft_inverse(grid.n_rg);
-    let az_f = planner.plan_fft_forward(grid.n_az);
-    let az_i = planner.plan_fft_inverse(grid.n_az);
-    let mut floor_data = raw.data.clone();
-    let mut workspace = range_doppler::FocusWorkspace::default();
+    let plans = strip.floor_plans(&mut planner);
+    let mut floor_data = strip.raw.data.clone();
+    let mut workspace = FocusWorkspace::default();
     let (mut floors, mut focuses, mut ratios) = (vec![], vec![], vec![]);
     for _ in 0..rounds {
         let t = Instant::now();
-        fft_rows(&mut floor_data, &rg_f);
-        fft_rows(&mut floor_data[..n_band * grid.n_az], &az_f);
-        fft_rows(&mut floor_data, &rg_i);
-        let kept = &mut floor_data[..n_keep * grid.n_az];
-        fft_rows(kept, &az_i);
-        fft_rows(kept, &az_f);
-        fft_rows(kept, &az_i);
+        strip.floor(&mut floor_data, &plans);
         let floor_ms = t.elapsed().as_secs_f64() * 1e3;
-        // The raw copy outside the timing, through `fft::zeroed` as the pipeline's echo is.
-        let mut data = fft::zeroed(raw.data.len());
-        data.copy_from_slice(&raw.data);
-        let copy = echo::RawEcho { grid, data };
+        // The raw copy outside the timing, as in the bench.
+        let copy = strip.raw_copy();
         let t = Instant::now();
-        let spectrum = range_compression::compress_owned(
-            copy,
-            &scene.radar,
-            &scene.processing.range_window,
-            scene.processing.range_filter,
-            &mut planner,
-        );
-        let slc = range_doppler::focus_estimated(
-            &spectrum,
-            &scene,
-            Some(&geometry),
-            &mut workspace,
-            &mut planner,
-        );
+        let slc = strip.focus(copy, &mut workspace, &mut planner);
         let focus_ms = t.elapsed().as_secs_f64() * 1e3;
         std::hint::black_box(slc);
         floors.push(floor_ms);

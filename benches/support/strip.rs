@@ -1,0 +1,132 @@
+//! The 4096 × 4096 `bench` strip with metre-scale motion, its focus and its FFT floor: shared,
+//! by `#[path]`, by `benches/focus.rs` and `examples/focus_ratio.rs`, so that both time exactly
+//! the same work.
+
+use num_complex::Complex32;
+use rustfft::{Fft, FftPlanner};
+use sarmoco::echo::{self, RawEcho};
+use sarmoco::focus::fft::{self, fft_rows};
+use sarmoco::focus::{Slc, range_compression, range_doppler};
+use sarmoco::moco::MocoGeometry;
+use sarmoco::pipeline;
+use sarmoco::scene::{self, Scene};
+use std::sync::Arc;
+
+pub struct Strip {
+    pub scene: Scene,
+    pub raw: RawEcho,
+    pub geometry: MocoGeometry,
+    /// Range bins of the swath: the rows of the last three azimuth passes.
+    n_keep: usize,
+    /// Range-frequency bins inside the range band: the rows of the azimuth forward pass.
+    n_band: usize,
+}
+
+/// The floor's plans, made once.
+pub struct FloorPlans {
+    range: [Arc<dyn Fft<f32>>; 2],
+    azimuth: [Arc<dyn Fft<f32>>; 2],
+}
+
+impl Strip {
+    pub fn new() -> Self {
+        // Metre-scale motion so that both MoCo steps do real work.
+        let scene = scene::load(
+            "bench",
+            &["motion.cross_track=[{amplitude_m = 3.0, frequency_hz = 0.1}, {amplitude_m = 2.0, frequency_hz = 0.4}]".into()],
+        )
+        .expect("the built-in bench scene loads");
+        let track = pipeline::true_motion(&scene)
+            .expect("the bench trajectory")
+            .2
+            .position_m;
+        let raw = echo::synthesize(&scene, &track);
+        let grid = raw.grid;
+        let geometry = MocoGeometry::new(&scene, track);
+        let (first, last) = range_doppler::swath_columns(
+            &scene,
+            grid.n_rg,
+            grid.fast_time_start_s,
+            grid.sample_rate_hz,
+        );
+        let n_band = range_compression::matched_filter(
+            &scene.radar,
+            &scene.processing.range_window,
+            scene.processing.range_filter,
+            &grid,
+            &mut FftPlanner::new(),
+        )
+        .iter()
+        .filter(|h| **h != Complex32::new(0.0, 0.0))
+        .count();
+        Self {
+            scene,
+            raw,
+            geometry,
+            n_keep: last - first + 1,
+            n_band,
+        }
+    }
+
+    /// A copy of the echo through `fft::zeroed`, as `echo::synthesize` allocates the
+    /// pipeline's echo (huge pages on Linux), not a plain clone.
+    pub fn raw_copy(&self) -> RawEcho {
+        let mut data = fft::zeroed(self.raw.data.len());
+        data.copy_from_slice(&self.raw.data);
+        RawEcho {
+            grid: self.raw.grid,
+            data,
+        }
+    }
+
+    /// What `pipeline::run` does per strategy after the shared echo: range compression in the
+    /// echo's own buffer, then both MoCo steps, RCMC and azimuth compression, with the
+    /// focuser's workspace reused from call to call as it is across strategies.
+    pub fn focus(
+        &self,
+        raw: RawEcho,
+        workspace: &mut range_doppler::FocusWorkspace,
+        planner: &mut FftPlanner<f32>,
+    ) -> Slc {
+        let scene = &self.scene;
+        let spectrum = range_compression::compress_owned(
+            raw,
+            &scene.radar,
+            &scene.processing.range_window,
+            scene.processing.range_filter,
+            planner,
+        );
+        range_doppler::focus_estimated(&spectrum, scene, Some(&self.geometry), workspace, planner)
+    }
+
+    pub fn floor_plans(&self, planner: &mut FftPlanner<f32>) -> FloorPlans {
+        let grid = self.raw.grid;
+        FloorPlans {
+            range: [
+                planner.plan_fft_forward(grid.n_rg),
+                planner.plan_fft_inverse(grid.n_rg),
+            ],
+            azimuth: [
+                planner.plan_fft_forward(grid.n_az),
+                planner.plan_fft_inverse(grid.n_az),
+            ],
+        }
+    }
+
+    /// The FFT passes the focus makes, on a strip-sized array: range forward (compression),
+    /// azimuth forward over the range-frequency rows inside the range band (the focuser skips
+    /// the others, which are zero), range inverse, then on the swath's range bins the
+    /// second-order pair (azimuth inverse + forward) and the final azimuth inverse.
+    pub fn floor(&self, data: &mut [Complex32], plans: &FloorPlans) {
+        let n_az = self.raw.grid.n_az;
+        let [rg_f, rg_i] = &plans.range;
+        let [az_f, az_i] = &plans.azimuth;
+        fft_rows(data, rg_f);
+        fft_rows(&mut data[..self.n_band * n_az], az_f);
+        fft_rows(data, rg_i);
+        let kept = &mut data[..self.n_keep * n_az];
+        fft_rows(kept, az_i);
+        fft_rows(kept, az_f);
+        fft_rows(kept, az_i);
+    }
+}
