@@ -259,8 +259,9 @@ fn gather_columns(src: &[Complex32], out: &mut [Complex32], rows: usize, cols: u
 
 /// `dst[c·dst_stride + r] = src[r·src_stride + c]` for `r < n_rows`, `c < n_cols`: a
 /// transposing copy, in 4 × 4 tiles of 256-bit loads and stores where AVX2 is available (a
-/// complex f32 moves as one 64-bit lane), element by element elsewhere. Rows are visited in
-/// groups of four across all columns, so the source is read in whole cache lines.
+/// complex f32 moves as one 64-bit lane), element by element elsewhere. The AVX2 path runs its
+/// inner loop along the shorter side, so that the strided side is read or written in whole
+/// cache lines.
 ///
 /// # Safety
 /// Every element named above is inside its allocation, the two regions do not overlap, and
