@@ -16,7 +16,7 @@ use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_mai
 mod strip;
 use rustfft::FftPlanner;
 use sarmoco::echo;
-use sarmoco::focus::{range_compression, range_doppler};
+use sarmoco::focus::range_doppler;
 use sarmoco::moco::MocoGeometry;
 use sarmoco::pipeline;
 use sarmoco::scene::{self, Scene};
@@ -68,15 +68,7 @@ fn bench_range_doppler(c: &mut Criterion) {
     g.measurement_time(std::time::Duration::from_secs(40));
     g.bench_function("range_compression", |b| {
         let mut planner = FftPlanner::new();
-        b.iter(|| {
-            black_box(range_compression::compress(
-                raw,
-                &scene.radar,
-                &scene.processing.range_window,
-                scene.processing.range_filter,
-                &mut planner,
-            ))
-        })
+        b.iter(|| black_box(pipeline::compress(scene, raw.clone(), &mut planner)))
     });
     // The raw copy is made outside the timed part, as the pipeline owns its echo.
     g.bench_function("focus", |b| {
@@ -106,13 +98,7 @@ fn bench_backprojection(c: &mut Criterion) {
     let track = true_track(&scene);
     let raw = echo::synthesize(&scene, &track);
     let mut planner = FftPlanner::new();
-    let spectrum = range_compression::compress(
-        &raw,
-        &scene.radar,
-        &scene.processing.range_window,
-        scene.processing.range_filter,
-        &mut planner,
-    );
+    let spectrum = pipeline::compress(&scene, raw, &mut planner);
     let expected = pipeline::expected_targets(&scene);
     let one = &expected[1..2];
     let geometry = MocoGeometry::new(&scene, track.clone());

@@ -6,7 +6,7 @@ use num_complex::Complex32;
 use rustfft::{Fft, FftPlanner};
 use sarmoco::echo::{self, RawEcho};
 use sarmoco::focus::fft::{self, fft_rows};
-use sarmoco::focus::{Slc, range_compression, range_doppler};
+use sarmoco::focus::{Slc, range_doppler};
 use sarmoco::moco::MocoGeometry;
 use sarmoco::pipeline;
 use sarmoco::scene::{self, Scene};
@@ -49,16 +49,13 @@ impl Strip {
             grid.fast_time_start_s,
             grid.sample_rate_hz,
         );
-        let n_band = range_compression::matched_filter(
-            &scene.radar,
-            &scene.processing.range_window,
-            scene.processing.range_filter,
-            &grid,
-            &mut FftPlanner::new(),
-        )
-        .iter()
-        .filter(|h| **h != Complex32::new(0.0, 0.0))
-        .count();
+        // The rows the focuser's azimuth pass visits: those the range compression marks as
+        // inside the range band.
+        let n_band = pipeline::compress(&scene, raw.clone(), &mut FftPlanner::new())
+            .in_band
+            .iter()
+            .filter(|&&b| b)
+            .count();
         Self {
             scene,
             raw,
@@ -88,15 +85,14 @@ impl Strip {
         workspace: &mut range_doppler::FocusWorkspace,
         planner: &mut FftPlanner<f32>,
     ) -> Slc {
-        let scene = &self.scene;
-        let spectrum = range_compression::compress_owned(
-            raw,
-            &scene.radar,
-            &scene.processing.range_window,
-            scene.processing.range_filter,
+        let spectrum = pipeline::compress(&self.scene, raw, planner);
+        range_doppler::focus_estimated(
+            &spectrum,
+            &self.scene,
+            Some(&self.geometry),
+            workspace,
             planner,
-        );
-        range_doppler::focus_estimated(&spectrum, scene, Some(&self.geometry), workspace, planner)
+        )
     }
 
     pub fn floor_plans(&self, planner: &mut FftPlanner<f32>) -> FloorPlans {

@@ -61,22 +61,11 @@ pub const BLOCK_ROWS: usize = 32;
 /// Out-of-place transpose of a row-major `[rows][cols]` array into `[cols][rows]`,
 /// cache-blocked and parallel over blocks of output rows.
 pub fn transpose(src: &[Complex32], dst: &mut [Complex32], rows: usize, cols: usize) {
-    transpose_columns(src, dst, rows, cols, 0..cols);
+    transpose_then(src, dst, rows, cols, 0..cols, None, || (), |_, _, _| {});
 }
 
-/// Transposes only the source columns `keep` of a `[rows][cols]` array into
-/// `[keep.len()][rows]`.
-pub fn transpose_columns(
-    src: &[Complex32],
-    dst: &mut [Complex32],
-    rows: usize,
-    cols: usize,
-    keep: std::ops::Range<usize>,
-) {
-    transpose_then(src, dst, rows, cols, keep, None, || (), |_, _, _| {});
-}
-
-/// [`transpose_columns`] fused with the work that follows it: each block of
+/// A transpose of the source columns `keep` of a `[rows][cols]` array into
+/// `[keep.len()][rows]`, fused with the work that follows it: each block of
 /// [`BLOCK_ROWS`] output rows, as soon as it is gathered and while it is in cache, goes to
 /// `process(state, first_row, block)` (`first_row` counts from `keep.start`), with one `state`
 /// per worker from `init`. A transpose and a row pass then cost one trip through memory.

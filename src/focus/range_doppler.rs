@@ -277,8 +277,8 @@ fn focus_core(
                 .zip(out.chunks_exact_mut(n_keep))
                 .enumerate()
             {
+                // A row not needed stays as `fft::zeroed` left it.
                 let Some(d) = needed[b0 + db] else {
-                    out_row.fill(Complex32::new(0.0, 0.0));
                     continue;
                 };
                 rg.inverse.process_with_scratch(row, scratch);
