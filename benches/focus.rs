@@ -10,7 +10,7 @@
 //!
 //! Run: `cargo bench --bench focus` (about 3 minutes); compare the medians within one run.
 
-use criterion::{BatchSize, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
 #[path = "support/strip.rs"]
 mod strip;
@@ -68,17 +68,12 @@ fn bench_range_doppler(c: &mut Criterion) {
     g.measurement_time(std::time::Duration::from_secs(40));
     g.bench_function("range_compression", |b| {
         let mut planner = FftPlanner::new();
-        b.iter(|| black_box(pipeline::compress(scene, raw.clone(), &mut planner)))
+        b.iter(|| black_box(pipeline::compress(scene, raw, &mut planner)))
     });
-    // The raw copy is made outside the timed part, as the pipeline owns its echo.
     g.bench_function("focus", |b| {
         let mut planner = FftPlanner::new();
         let mut workspace = range_doppler::FocusWorkspace::default();
-        b.iter_batched(
-            || strip.raw_copy(),
-            |raw| black_box(strip.focus(raw, &mut workspace, &mut planner)),
-            BatchSize::LargeInput,
-        )
+        b.iter(|| black_box(strip.focus(&mut workspace, &mut planner)))
     });
     g.bench_function("fft_floor", |b| {
         let plans = strip.floor_plans(&mut FftPlanner::new());
@@ -98,7 +93,7 @@ fn bench_backprojection(c: &mut Criterion) {
     let track = true_track(&scene);
     let raw = echo::synthesize(&scene, &track);
     let mut planner = FftPlanner::new();
-    let spectrum = pipeline::compress(&scene, raw, &mut planner);
+    let spectrum = pipeline::compress(&scene, &raw, &mut planner);
     let expected = pipeline::expected_targets(&scene);
     let one = &expected[1..2];
     let geometry = MocoGeometry::new(&scene, track.clone());

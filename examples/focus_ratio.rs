@@ -35,10 +35,8 @@ fn main() {
         let t = Instant::now();
         strip.floor(&mut floor_data, &plans);
         let floor_ms = t.elapsed().as_secs_f64() * 1e3;
-        // The raw copy outside the timing, as in the bench.
-        let copy = strip.raw_copy();
         let t = Instant::now();
-        let slc = strip.focus(copy, &mut workspace, &mut planner);
+        let slc = strip.focus(&mut workspace, &mut planner);
         let focus_ms = t.elapsed().as_secs_f64() * 1e3;
         std::hint::black_box(slc);
         floors.push(floor_ms);

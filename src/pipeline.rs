@@ -295,9 +295,11 @@ pub fn synthesize_raw(scene: &Scene, true_track: &Track) -> RawEcho {
     raw
 }
 
-/// Range compression of raw data with the scene's window and filter (MODEL.md §7).
-pub fn compress(scene: &Scene, raw: RawEcho, planner: &mut FftPlanner<f32>) -> RangeSpectrum {
-    range_compression::compress_owned(
+/// Range compression of raw data with the scene's window and filter (MODEL.md §7). The echo
+/// is only read; a caller done with it drops it, so that the two strip-sized arrays coexist
+/// only during compression.
+pub fn compress(scene: &Scene, raw: &RawEcho, planner: &mut FftPlanner<f32>) -> RangeSpectrum {
+    range_compression::compress(
         raw,
         &scene.radar,
         &scene.processing.range_window,
@@ -407,7 +409,8 @@ pub fn run(
     progress.stage(2, total, "range compression");
     let t = Instant::now();
     let mut planner = FftPlanner::new();
-    let spectrum = compress(scene, raw, &mut planner);
+    let spectrum = compress(scene, &raw, &mut planner);
+    drop(raw);
     add_s("range_compression", t.elapsed().as_secs_f64());
 
     progress.stage(3, total, "navigation");

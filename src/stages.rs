@@ -359,7 +359,7 @@ pub fn focus(
     };
     let expected = pipeline::expected_targets(scene);
     let mut planner = FftPlanner::new();
-    let spectrum = pipeline::compress(scene, input.raw.clone(), &mut planner);
+    let spectrum = pipeline::compress(scene, &input.raw, &mut planner);
     let (slc, _) = pipeline::form_image(
         scene,
         focuser,

@@ -51,8 +51,8 @@ fn chirp_cut(filter: &str) -> (quality::CutMetrics, f64) {
     // The pulse at the "centre" target's closest approach: t = x / v.
     let k =
         (scene.targets[1].position_m[0] / scene.platform.speed_mps * grid.prf_hz).round() as usize;
-    let row = &spectrum.data[k * grid.n_rg..(k + 1) * grid.n_rg];
-    let power = upsampled_power(row, 16);
+    let row = spectrum.pulses(k..k + 1);
+    let power = upsampled_power(&row, 16);
     let spacing_m = C_MPS / (2.0 * grid.sample_rate_hz * 16.0);
     // Keep ±40 m about the peak: the other targets are hundreds of metres away.
     let peak = power

@@ -5,7 +5,7 @@
 use num_complex::Complex32;
 use rustfft::{Fft, FftPlanner};
 use sarmoco::echo::{self, RawEcho};
-use sarmoco::focus::fft::{self, fft_rows};
+use sarmoco::focus::fft::fft_rows;
 use sarmoco::focus::{Slc, range_doppler};
 use sarmoco::moco::MocoGeometry;
 use sarmoco::pipeline;
@@ -51,7 +51,7 @@ impl Strip {
         );
         // The rows the focuser's azimuth pass visits: those the range compression marks as
         // inside the range band.
-        let n_band = pipeline::compress(&scene, raw.clone(), &mut FftPlanner::new())
+        let n_band = pipeline::compress(&scene, &raw, &mut FftPlanner::new())
             .in_band
             .iter()
             .filter(|&&b| b)
@@ -65,27 +65,16 @@ impl Strip {
         }
     }
 
-    /// A copy of the echo through `fft::zeroed`, as `echo::synthesize` allocates the
-    /// pipeline's echo (huge pages on Linux), not a plain clone.
-    pub fn raw_copy(&self) -> RawEcho {
-        let mut data = fft::zeroed(self.raw.data.len());
-        data.copy_from_slice(&self.raw.data);
-        RawEcho {
-            grid: self.raw.grid,
-            data,
-        }
-    }
-
-    /// What `pipeline::run` does per strategy after the shared echo: range compression in the
-    /// echo's own buffer, then both MoCo steps, RCMC and azimuth compression, with the
-    /// focuser's workspace reused from call to call as it is across strategies.
+    /// What `pipeline::run` does after the echo, for one strategy: range compression (which
+    /// only reads the echo and writes the spectra into a new array), then both MoCo steps,
+    /// RCMC and azimuth compression, with the focuser's workspace reused from call to call as
+    /// it is across strategies.
     pub fn focus(
         &self,
-        raw: RawEcho,
         workspace: &mut range_doppler::FocusWorkspace,
         planner: &mut FftPlanner<f32>,
     ) -> Slc {
-        let spectrum = pipeline::compress(&self.scene, raw, planner);
+        let spectrum = pipeline::compress(&self.scene, &self.raw, planner);
         range_doppler::focus_estimated(
             &spectrum,
             &self.scene,

@@ -359,6 +359,7 @@ impl<'a> Projector<'a> {
 
         // Upsampled compressed pulses p0..p1, the window s_lo..s_hi of each.
         let n_rg = self.spectrum.grid.n_rg;
+        let spectra = self.spectrum.pulses(p0..p1);
         let mut pulses = vec![Complex32::new(0.0, 0.0); (p1 - p0) * window_len];
         let scratch_len = self.ifft.get_inplace_scratch_len();
         let scale = 1.0 / n_rg as f32;
@@ -370,8 +371,7 @@ impl<'a> Projector<'a> {
                 )
             },
             |(padded, scratch), (i, dst)| {
-                let p = p0 + i;
-                pad_spectrum(&self.spectrum.data[p * n_rg..(p + 1) * n_rg], padded);
+                pad_spectrum(&spectra[i * n_rg..(i + 1) * n_rg], padded);
                 self.ifft.process_with_scratch(padded, scratch);
                 for (d, s) in dst.iter_mut().zip(&padded[s_lo..s_hi]) {
                     *d = s * scale;

@@ -29,16 +29,6 @@ impl FftPair {
 
 /// Transforms every row of a row-major `[rows][fft.len()]` array in place.
 pub fn fft_rows(data: &mut [Complex32], fft: &Arc<dyn Fft<f32>>) {
-    fft_rows_then(data, fft, |_| {});
-}
-
-/// [`fft_rows`], then `after(rows)` on each batch of transformed rows while they are still in
-/// cache, instead of a second pass over the whole array.
-pub fn fft_rows_then(
-    data: &mut [Complex32],
-    fft: &Arc<dyn Fft<f32>>,
-    after: impl Fn(&mut [Complex32]) + Sync + Send,
-) {
     let len = fft.len();
     debug_assert_eq!(data.len() % len, 0);
     let scratch_len = fft.get_inplace_scratch_len();
@@ -46,10 +36,7 @@ pub fn fft_rows_then(
     let rows_per_task = (64 * 1024 / len).max(1);
     data.par_chunks_mut(len * rows_per_task).for_each_init(
         || vec![Complex32::new(0.0, 0.0); scratch_len],
-        |scratch, chunk| {
-            fft.process_with_scratch(chunk, scratch);
-            after(chunk);
-        },
+        |scratch, chunk| fft.process_with_scratch(chunk, scratch),
     );
 }
 
@@ -61,26 +48,17 @@ pub const BLOCK_ROWS: usize = 32;
 /// Out-of-place transpose of a row-major `[rows][cols]` array into `[cols][rows]`,
 /// cache-blocked and parallel over blocks of output rows.
 pub fn transpose(src: &[Complex32], dst: &mut [Complex32], rows: usize, cols: usize) {
-    transpose_then(src, dst, rows, cols, 0..cols, None, || (), |_, _, _| {});
+    transpose_columns(src, dst, rows, cols, 0..cols);
 }
 
-/// A transpose of the source columns `keep` of a `[rows][cols]` array into
-/// `[keep.len()][rows]`, fused with the work that follows it: each block of
-/// [`BLOCK_ROWS`] output rows, as soon as it is gathered and while it is in cache, goes to
-/// `process(state, first_row, block)` (`first_row` counts from `keep.start`), with one `state`
-/// per worker from `init`. A transpose and a row pass then cost one trip through memory.
-/// Output rows marked in `zero_rows` (indexed like `first_row`) are known to be zero: they are
-/// filled with zeros instead of gathered.
-#[allow(clippy::too_many_arguments)]
-pub fn transpose_then<S>(
+/// The transpose of the source columns `keep` of a `[rows][cols]` array into
+/// `[keep.len()][rows]`: each task gathers [`BLOCK_ROWS`] output rows.
+pub fn transpose_columns(
     src: &[Complex32],
     dst: &mut [Complex32],
     rows: usize,
     cols: usize,
     keep: std::ops::Range<usize>,
-    zero_rows: Option<&[bool]>,
-    init: impl Fn() -> S + Sync + Send,
-    process: impl Fn(&mut S, usize, &mut [Complex32]) + Sync + Send,
 ) {
     check_shapes(src, rows, cols, &keep);
     assert_eq!(
@@ -88,124 +66,188 @@ pub fn transpose_then<S>(
         rows * keep.len(),
         "transpose: destination is not kept columns × rows"
     );
-    assert!(
-        zero_rows.is_none_or(|z| z.len() == keep.len()),
-        "transpose: zero_rows is not one flag per output row"
-    );
     if rows == 0 {
         return;
     }
     dst.par_chunks_mut(rows * BLOCK_ROWS)
         .enumerate()
-        .for_each_init(init, |state, (bc, out)| {
-            let first = bc * BLOCK_ROWS;
-            let n = out.len() / rows;
-            let zero = |c: usize| zero_rows.is_some_and(|z| z[first + c]);
-            // Runs of rows to gather, between the rows known to be zero.
-            let mut c = 0;
-            while c < n {
-                if zero(c) {
-                    out[c * rows..(c + 1) * rows].fill(Complex32::new(0.0, 0.0));
-                    c += 1;
-                    continue;
-                }
-                let end = (c..n).find(|&e| zero(e)).unwrap_or(n);
-                gather_columns(
-                    src,
-                    &mut out[c * rows..end * rows],
-                    rows,
-                    cols,
-                    keep.start + first + c,
-                );
-                c = end;
-            }
-            process(state, first, out);
-        });
+        .for_each(|(bc, out)| gather_columns(src, out, rows, cols, keep.start + bc * BLOCK_ROWS));
 }
 
-/// [`transpose_then`] with a worker-local block: the gathered rows (each `rows` long) are
-/// processed into a chunk of `dst`, whose rows are `dst_row_len` long, by
-/// `process(state, first_row, block, out)`. For a pass whose output rows are shorter than its
-/// input rows, such as the RCMC's, which keeps only the swath.
-#[allow(clippy::too_many_arguments)]
-pub fn transpose_into<S>(
+/// A row pass fused with the transpose that follows it, the mirror of [`columns_into`]:
+/// each block of at most [`BLOCK_ROWS`] rows of the `[rows][cols]` array `src` is processed by
+/// `process(state, first_row, rows_in, block)` into a worker-local block, which `process`
+/// must fill (an FFT that reads `rows_in` and writes `block`, or a copy), and written as
+/// columns of `dst`, `[cols][rows]`. Only the `dst` rows flagged in `write` are written; the
+/// others are left as they are. The scatter uses non-temporal stores (see
+/// [`copy_transposed`]), and `src` is only read, so a row pass and a transpose cost one read of
+/// `src` and one write of `dst`.
+pub fn rows_then_transpose<S>(
     src: &[Complex32],
     rows: usize,
     cols: usize,
-    keep: std::ops::Range<usize>,
     dst: &mut [Complex32],
-    dst_row_len: usize,
+    write: &[bool],
     init: impl Fn() -> S + Sync + Send,
-    process: impl Fn(&mut S, usize, &mut [Complex32], &mut [Complex32]) + Sync + Send,
+    process: impl Fn(&mut S, usize, &[Complex32], &mut [Complex32]) + Sync + Send,
 ) {
-    check_shapes(src, rows, cols, &keep);
+    check_shapes(src, rows, cols, &(0..cols));
     assert_eq!(
         dst.len(),
-        dst_row_len * keep.len(),
-        "transpose: destination is not kept columns × its row length"
+        rows * cols,
+        "transpose: destination is not cols × rows"
     );
-    if rows == 0 || dst_row_len == 0 {
-        return;
-    }
-    dst.par_chunks_mut(dst_row_len * BLOCK_ROWS)
-        .enumerate()
-        .for_each_init(
-            || (vec![Complex32::new(0.0, 0.0); rows * BLOCK_ROWS], init()),
-            |(block, state), (bc, out)| {
-                let n = out.len() / dst_row_len;
-                let block = &mut block[..n * rows];
-                let c0 = keep.start + bc * BLOCK_ROWS;
-                gather_columns(src, block, rows, cols, c0);
-                process(state, bc * BLOCK_ROWS, block, out);
-            },
-        );
-}
-
-/// A pass over the columns of a `[rows][cols]` array in place: each block of
-/// [`BLOCK_ROWS`] columns is gathered into a worker-local `[n][rows]` block, processed by
-/// `process(state, first_column, block)`, and written back into the same columns. The
-/// range-Doppler focuser's last pass, whose output is the image itself: no transpose before
-/// or after it touches the whole array.
-pub fn columns_in_place<S>(
-    data: &mut [Complex32],
-    rows: usize,
-    cols: usize,
-    init: impl Fn() -> S + Sync + Send,
-    process: impl Fn(&mut S, usize, &mut [Complex32]) + Sync + Send,
-) {
-    assert_eq!(data.len(), rows * cols, "columns: data is not rows × cols");
+    assert_eq!(
+        write.len(),
+        cols,
+        "transpose: write is not one flag per column"
+    );
     if rows == 0 || cols == 0 {
         return;
     }
-    let shared = SharedColumns(data.as_mut_ptr());
+    // Runs of destination rows to write.
+    let mut runs = vec![];
+    let mut c = 0;
+    while c < cols {
+        if !write[c] {
+            c += 1;
+            continue;
+        }
+        let end = (c..cols).find(|&e| !write[e]).unwrap_or(cols);
+        runs.push(c..end);
+        c = end;
+    }
+    let blocks = line_aligned_blocks(dst.as_ptr(), rows, rows);
+    let shared = SharedColumns(dst.as_mut_ptr());
     let shared = &shared;
-    (0..cols.div_ceil(BLOCK_ROWS))
-        .into_par_iter()
-        .for_each_init(
-            || (vec![Complex32::new(0.0, 0.0); rows * BLOCK_ROWS], init()),
-            |(block, state), bc| {
-                let c0 = bc * BLOCK_ROWS;
-                let n = BLOCK_ROWS.min(cols - c0);
-                let block = &mut block[..n * rows];
-                // SAFETY: `data` is borrowed mutably for this whole call, and task `bc` alone
-                // reads and writes columns c0..c0 + n (the tasks' column ranges are disjoint), each
-                // element through the raw pointer at `r·cols + c < rows·cols`; no reference into
-                // `data` exists meanwhile. `block` is `n × rows` long.
+    blocks.into_par_iter().for_each_init(
+        || (vec![Complex32::new(0.0, 0.0); cols * BLOCK_ROWS], init()),
+        |(block, state), rows_here| {
+            let (r0, n) = (rows_here.start, rows_here.len());
+            let block = &mut block[..n * cols];
+            process(state, r0, &src[r0 * cols..(r0 + n) * cols], block);
+            for run in &runs {
+                // SAFETY: `dst` is borrowed mutably for this whole call, and this task alone
+                // writes columns r0..r0 + n of `dst`'s rows (the blocks are disjoint), at
+                // `c·rows + r < cols·rows`; no reference into `dst` exists meanwhile. The
+                // reads are inside `block`, `n × cols` long.
                 unsafe {
-                    copy_transposed(shared.at(c0), cols, block.as_mut_ptr(), rows, rows, n);
+                    copy_transposed(
+                        block.as_ptr().add(run.start),
+                        cols,
+                        shared.at(run.start * rows + r0),
+                        rows,
+                        n,
+                        run.len(),
+                        true,
+                    );
                 }
-                process(state, c0, block);
-                // SAFETY: as above.
-                unsafe {
-                    copy_transposed(block.as_ptr(), rows, shared.at(c0), cols, n, rows);
-                }
-            },
-        );
+            }
+        },
+    );
 }
 
-/// The raw pointer that [`columns_in_place`]'s tasks share, each touching its own columns.
+/// A pass over the columns of a `[rows][cols]` array, in place, whose output columns may be
+/// shorter than its input columns: each block of at most [`BLOCK_ROWS`] columns is gathered
+/// into a worker-local `[n][rows]` block, processed by
+/// `process(state, first_column, block, out)` into a worker-local `[n][out_rows]` block, and
+/// `out` is written back into the same columns of the array's first `out_rows` rows, with
+/// non-temporal stores (see [`copy_transposed`]). The rows below `out_rows` keep whatever
+/// they held. Each task reads and writes only its own columns, so the array serves as both
+/// input and output, and no transpose before or after the pass touches the whole array.
+pub fn columns_into<S>(
+    data: &mut [Complex32],
+    rows: usize,
+    cols: usize,
+    out_rows: usize,
+    init: impl Fn() -> S + Sync + Send,
+    process: impl Fn(&mut S, usize, &mut [Complex32], &mut [Complex32]) + Sync + Send,
+) {
+    assert_eq!(data.len(), rows * cols, "columns: data is not rows × cols");
+    assert!(
+        out_rows <= rows,
+        "columns: {out_rows} output rows of {rows}"
+    );
+    if rows == 0 || cols == 0 {
+        return;
+    }
+    let blocks = line_aligned_blocks(data.as_ptr(), cols, cols);
+    let shared = SharedColumns(data.as_mut_ptr());
+    let shared = &shared;
+    blocks.into_par_iter().for_each_init(
+        || {
+            (
+                vec![Complex32::new(0.0, 0.0); rows * BLOCK_ROWS],
+                vec![Complex32::new(0.0, 0.0); out_rows * BLOCK_ROWS],
+                init(),
+            )
+        },
+        |(block, out, state), columns| {
+            let (c0, n) = (columns.start, columns.len());
+            let (block, out) = (&mut block[..n * rows], &mut out[..n * out_rows]);
+            // SAFETY: `data` is borrowed mutably for this whole call, and this task alone
+            // reads and writes columns c0..c0 + n (the blocks are disjoint), each element
+            // through the raw pointer at `r·cols + c < rows·cols`; no reference into `data`
+            // exists meanwhile. `block` is `n × rows` long, `out` `n × out_rows`.
+            unsafe {
+                copy_transposed(
+                    shared.at(c0),
+                    cols,
+                    block.as_mut_ptr(),
+                    rows,
+                    rows,
+                    n,
+                    false,
+                );
+            }
+            process(state, c0, block, out);
+            // SAFETY: as above.
+            unsafe {
+                copy_transposed(
+                    out.as_ptr(),
+                    out_rows,
+                    shared.at(c0),
+                    cols,
+                    n,
+                    out_rows,
+                    true,
+                );
+            }
+        },
+    );
+}
+
+/// Blocks of at most [`BLOCK_ROWS`] consecutive indices `0..len` along the rows of an array
+/// whose rows are `stride` elements long and start at `base`, cut so that each block but the
+/// first begins where a 64-byte cache line begins. When `stride` is a multiple of 8 every row
+/// starts at the same offset within a line, so one shorter first block aligns all the others,
+/// and a scatter of each block writes whole lines. A calloc'd array starts 16 bytes into a
+/// line; on this Xeon, partial-line non-temporal stores took 3–4 times as long as whole ones.
+fn line_aligned_blocks(
+    base: *const Complex32,
+    stride: usize,
+    len: usize,
+) -> Vec<std::ops::Range<usize>> {
+    let misaligned = base as usize % 64;
+    let lead = if stride % 8 == 0 && misaligned % 8 == 0 {
+        ((64 - misaligned) % 64 / 8).min(len)
+    } else {
+        0
+    };
+    std::iter::once(0..lead)
+        .chain(
+            (lead..len)
+                .step_by(BLOCK_ROWS)
+                .map(|r| r..(r + BLOCK_ROWS).min(len)),
+        )
+        .filter(|b| !b.is_empty())
+        .collect()
+}
+
+/// The raw pointer that the tasks of [`columns_into`] and [`rows_then_transpose`] share,
+/// each touching its own elements.
 struct SharedColumns(*mut Complex32);
-// SAFETY: the tasks that share it access disjoint elements (see `columns_in_place`).
+// SAFETY: the tasks that share it access disjoint elements (see its users).
 unsafe impl Sync for SharedColumns {}
 
 impl SharedColumns {
@@ -243,7 +285,17 @@ fn gather_columns(src: &[Complex32], out: &mut [Complex32], rows: usize, cols: u
     );
     // SAFETY: the source elements read are `r·cols + c0 + c` with `r < rows`, `c < n`, inside
     // `src` by the assertion; the destination elements `c·rows + r` are inside `out`.
-    unsafe { copy_transposed(src.as_ptr().add(c0), cols, out.as_mut_ptr(), rows, rows, n) };
+    unsafe {
+        copy_transposed(
+            src.as_ptr().add(c0),
+            cols,
+            out.as_mut_ptr(),
+            rows,
+            rows,
+            n,
+            false,
+        )
+    };
 }
 
 /// `dst[c·dst_stride + r] = src[r·src_stride + c]` for `r < n_rows`, `c < n_cols`: a
@@ -251,6 +303,13 @@ fn gather_columns(src: &[Complex32], out: &mut [Complex32], rows: usize, cols: u
 /// complex f32 moves as one 64-bit lane), element by element elsewhere. The AVX2 path runs its
 /// inner loop along the shorter side, so that the strided side is read or written in whole
 /// cache lines.
+///
+/// With `stream`, the AVX2 path writes its tiles with non-temporal stores when the destination
+/// allows them (16-byte aligned rows): for a scatter into a strip-sized array, which will not
+/// be read again while it could still be in cache, they skip the read for ownership of each
+/// destination line and write whole lines straight to memory. On this 2-core Xeon a 4096²
+/// scatter took 13–14 ms with them against 30–31 ms without. The stores are fenced before the
+/// call returns, so the data is visible to whatever the caller synchronises with next.
 ///
 /// # Safety
 /// Every element named above is inside its allocation, the two regions do not overlap, and
@@ -262,11 +321,25 @@ unsafe fn copy_transposed(
     dst_stride: usize,
     n_rows: usize,
     n_cols: usize,
+    stream: bool,
 ) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
+        // Every tile's store starts at an even element of a destination row (r is a multiple
+        // of 4), so even-length rows from a 16-byte aligned start keep all of them aligned.
+        let aligned = dst as usize % 16 == 0 && dst_stride % 2 == 0;
         // SAFETY: the CPU supports AVX2; the bounds are the caller's promise.
-        unsafe { copy_transposed_avx2(src, src_stride, dst, dst_stride, n_rows, n_cols) };
+        unsafe {
+            copy_transposed_avx2(
+                src,
+                src_stride,
+                dst,
+                dst_stride,
+                n_rows,
+                n_cols,
+                stream && aligned,
+            )
+        };
         return;
     }
     // SAFETY: the caller's promise.
@@ -309,6 +382,7 @@ unsafe fn copy_transposed_avx2(
     dst_stride: usize,
     n_rows: usize,
     n_cols: usize,
+    stream: bool,
 ) {
     use std::arch::x86_64::*;
     let (rows4, cols4) = (n_rows & !3, n_cols & !3);
@@ -324,7 +398,16 @@ unsafe fn copy_transposed_avx2(
             let t1 = _mm256_unpackhi_pd(a0, a1);
             let t2 = _mm256_unpacklo_pd(a2, a3);
             let t3 = _mm256_unpackhi_pd(a2, a3);
-            let store = |k: usize, v| _mm256_storeu_pd(dst.add((c + k) * dst_stride + r).cast(), v);
+            let store = |k: usize, v: __m256d| {
+                let p: *mut f64 = dst.add((c + k) * dst_stride + r).cast();
+                if stream {
+                    // Two 16-byte halves: `stream` promises 16-byte alignment only.
+                    _mm_stream_pd(p, _mm256_castpd256_pd128(v));
+                    _mm_stream_pd(p.add(2), _mm256_extractf128_pd(v, 1));
+                } else {
+                    _mm256_storeu_pd(p, v);
+                }
+            };
             store(0, _mm256_permute2f128_pd(t0, t2, 0x20));
             store(1, _mm256_permute2f128_pd(t1, t3, 0x20));
             store(2, _mm256_permute2f128_pd(t0, t2, 0x31));
@@ -355,6 +438,11 @@ unsafe fn copy_transposed_avx2(
             copy_transposed_scalar(src, src_stride, dst, dst_stride, 0, n_rows, cols4, n_cols);
         }
     }
+    if stream {
+        // Non-temporal stores are weakly ordered: drain them before anything that publishes
+        // the data to another thread.
+        _mm_sfence();
+    }
 }
 
 /// `n` complex zeros from the allocator's zeroed memory (`calloc`: fresh pages are zero
@@ -379,6 +467,25 @@ pub fn zeroed(n: usize) -> Vec<Complex32> {
     // was allocated with, so it is freed with the same layout; the f32 Vec is never dropped.
     let v = unsafe { Vec::from_raw_parts(parts.as_mut_ptr().cast::<Complex32>(), n, n) };
     advise_huge_pages(&v);
+    v
+}
+
+/// [`zeroed`], with every page touched now, in parallel, each thread its own contiguous half:
+/// for an array whose first writes are a scatter. There every task's first rows cross every
+/// page, so both threads would fault the same pages one after the other, and a 4096² scatter
+/// into fresh pages took 2.5 times as long as the fault-in here and the scatter into
+/// resident pages together.
+pub fn zeroed_touched(n: usize) -> Vec<Complex32> {
+    let mut v = zeroed(n);
+    let half = n.div_ceil(2).max(1);
+    v.par_chunks_mut(half).for_each(|part| {
+        // One write per 4 KiB page faults it in; the kernel supplies the zeros. Volatile, so
+        // that the stores of zeros into zeroed memory are not optimised away.
+        for i in (0..part.len()).step_by(512) {
+            // SAFETY: `i < part.len()`, an element of `part`, borrowed mutably.
+            unsafe { std::ptr::write_volatile(part.as_mut_ptr().add(i), Complex32::new(0.0, 0.0)) };
+        }
+    });
     v
 }
 
@@ -446,89 +553,99 @@ mod tests {
             .collect()
     }
 
-    /// The fused passes see exactly the transposed rows, in blocks that cover them once, and
-    /// rows flagged zero arrive as zeros; shapes that are not multiples of the 4 × 4 tiles or
-    /// of a block included.
+    /// The fused passes see exactly the transposed rows, in blocks that cover them once;
+    /// shapes that are not multiples of the 4 × 4 tiles or of a block included, and even
+    /// shapes, whose 16-byte aligned destination rows take the non-temporal stores.
     #[test]
     fn fused_passes_see_the_transposed_rows() {
-        for (rows, cols) in [(5usize, 3usize), (37, 70), (64, 33)] {
+        for (rows, cols) in [
+            (5usize, 3usize),
+            (37, 70),
+            (64, 33),
+            (70, 36),
+            (40, 24),
+            (24, 72),
+        ] {
             let src = numbered(rows * cols);
             let mut want = vec![Complex32::new(0.0, 0.0); rows * cols];
             transpose(&src, &mut want, rows, cols);
-
-            // transpose_then over columns 1.., every second output row known zero; the
-            // process adds each row's index so a block seen twice or not at all shows.
-            let keep = 1..cols;
-            let zero: Vec<bool> = (0..keep.len()).map(|c| c % 2 == 1).collect();
-            let mut got = vec![Complex32::new(9.0, 9.0); rows * keep.len()];
-            transpose_then(
-                &src,
-                &mut got,
-                rows,
-                cols,
-                keep.clone(),
-                Some(&zero),
-                || (),
-                |_, first, block| {
-                    for (k, row) in block.chunks_exact_mut(rows).enumerate() {
-                        row.iter_mut()
-                            .for_each(|s| *s += Complex32::new((first + k) as f32, 0.0));
-                    }
-                },
-            );
-            for c in 0..keep.len() {
-                for r in 0..rows {
-                    let expected = if zero[c] {
-                        Complex32::new(c as f32, 0.0)
-                    } else {
-                        want[(c + 1) * rows + r] + Complex32::new(c as f32, 0.0)
-                    };
-                    assert_eq!(got[c * rows + r], expected, "{rows}×{cols}: row {c}, {r}");
+            for r in [0, rows - 1] {
+                for c in [0, cols / 2, cols - 1] {
+                    assert_eq!(want[c * rows + r], src[r * cols + c], "{rows}×{cols}");
                 }
             }
 
-            // transpose_into: output rows keep the first `rows / 2 + 1` samples, reversed.
-            let out_len = rows / 2 + 1;
-            let mut into = vec![Complex32::new(0.0, 0.0); out_len * cols];
-            transpose_into(
+            // transpose_columns over columns 1..
+            let keep = 1..cols;
+            let mut got = vec![Complex32::new(9.0, 9.0); rows * keep.len()];
+            transpose_columns(&src, &mut got, rows, cols, keep.clone());
+            assert_eq!(got, want[rows..], "{rows}×{cols}: columns 1..");
+
+            // rows_then_transpose: each source row plus its index, every third destination
+            // row left as it was, so a block seen twice or not at all, or a row written that
+            // should not be, shows.
+            let write: Vec<bool> = (0..cols).map(|c| c % 3 != 1).collect();
+            let mut got = vec![Complex32::new(9.0, 9.0); rows * cols];
+            rows_then_transpose(
                 &src,
                 rows,
                 cols,
-                0..cols,
-                &mut into,
-                out_len,
+                &mut got,
+                &write,
                 || (),
-                |_, _, block, out| {
-                    for (row, o) in block.chunks_exact(rows).zip(out.chunks_exact_mut(out_len)) {
-                        for (i, s) in o.iter_mut().enumerate() {
-                            *s = row[out_len - 1 - i];
+                |_, first, rows_in, block| {
+                    for (k, (row, row_in)) in block
+                        .chunks_exact_mut(cols)
+                        .zip(rows_in.chunks_exact(cols))
+                        .enumerate()
+                    {
+                        for (s, &x) in row.iter_mut().zip(row_in) {
+                            *s = x + Complex32::new((first + k) as f32, 0.0);
                         }
                     }
                 },
             );
             for c in 0..cols {
-                for i in 0..out_len {
-                    assert_eq!(into[c * out_len + i], want[c * rows + out_len - 1 - i]);
+                for r in 0..rows {
+                    let expected = if write[c] {
+                        want[c * rows + r] + Complex32::new(r as f32, 0.0)
+                    } else {
+                        Complex32::new(9.0, 9.0)
+                    };
+                    assert_eq!(got[c * rows + r], expected, "{rows}×{cols}: row {c}, {r}");
                 }
             }
 
-            // columns_in_place: each column's series times its column index plus one, back in
-            // place.
+            // columns_into: each column's series, its first `out_rows` samples reversed and
+            // times its column index plus one, written back over the first `out_rows` rows.
+            let out_rows = rows / 2 + 1;
             let mut data = src.clone();
-            columns_in_place(
+            columns_into(
                 &mut data,
                 rows,
                 cols,
+                out_rows,
                 || (),
-                |_, c0, block| {
-                    for (k, series) in block.chunks_exact_mut(rows).enumerate() {
-                        series.iter_mut().for_each(|s| *s *= (c0 + k + 1) as f32);
+                |_, c0, block, out| {
+                    for (k, (series, o)) in block
+                        .chunks_exact(rows)
+                        .zip(out.chunks_exact_mut(out_rows))
+                        .enumerate()
+                    {
+                        for (i, s) in o.iter_mut().enumerate() {
+                            *s = series[out_rows - 1 - i] * (c0 + k + 1) as f32;
+                        }
                     }
                 },
             );
             for r in 0..rows {
                 for c in 0..cols {
-                    assert_eq!(data[r * cols + c], src[r * cols + c] * (c + 1) as f32);
+                    let expected = if r < out_rows {
+                        src[(out_rows - 1 - r) * cols + c] * (c + 1) as f32
+                    } else {
+                        src[r * cols + c]
+                    };
+                    assert_eq!(data[r * cols + c], expected, "{rows}×{cols}: ({r}, {c})");
                 }
             }
         }

@@ -16,11 +16,14 @@
 //! own sample clock and centred on index 0 (negative times wrapped to the end), so a target at
 //! delay `τd` compresses to fast time `τd` with no bulk shift.
 //!
-//! The output stays in the range-frequency domain, `[n_az][n_rg]`: the first-order MoCo and the
-//! range-Doppler focuser both work there, and it is computed once and shared by every strategy.
+//! The output stays in the range-frequency domain, as range-frequency rows `[n_rg][n_az]`
+//! ([`RangeSpectrum`]): the first-order MoCo and the range-Doppler focuser both work there, and
+//! it is computed once and shared by every strategy.
 //! No scale is applied here; the range IFFT that follows divides by `n_rg`.
 
-use super::fft::{FftPair, bin_frequency_hz, fft_rows, fft_rows_then};
+use super::fft::{
+    bin_frequency_hz, fft_rows, rows_then_transpose, transpose_columns, zeroed_touched,
+};
 use crate::echo::RawEcho;
 use crate::scene::{DataGrid, Radar};
 use crate::window::Window;
@@ -31,8 +34,11 @@ use std::f64::consts::PI;
 
 pub use crate::scene::RangeFilter;
 
-/// Range-compressed data in the range-frequency domain: `[n_az][n_rg]`, bin `j` at
-/// `bin_frequency_hz(j, n_rg, fs)`.
+/// Range-compressed data in the range-frequency domain, one row per range-frequency bin:
+/// `data[j·n_az + k]` is bin `j` (at `bin_frequency_hz(j, n_rg, fs)`) of pulse `k`,
+/// `[n_rg][n_az]`, the transpose of the echo's layout. Every azimuth pass that follows wants
+/// those rows, so compression writes them, in the same pass as its range FFTs, once per run,
+/// instead of each strategy's focus transposing the shared spectra again.
 #[derive(Debug, Clone)]
 pub struct RangeSpectrum {
     pub grid: DataGrid,
@@ -40,6 +46,15 @@ pub struct RangeSpectrum {
     /// `in_band[j]`: range-frequency bin `j` lies inside the range filter's band. The other
     /// bins are zero in every pulse, and the focuser skips them.
     pub in_band: Vec<bool>,
+}
+
+impl RangeSpectrum {
+    /// The range spectra of pulses `pulses`, as rows: `[pulses.len()][n_rg]`.
+    pub fn pulses(&self, pulses: std::ops::Range<usize>) -> Vec<Complex32> {
+        let mut out = vec![Complex32::new(0.0, 0.0); pulses.len() * self.grid.n_rg];
+        transpose_columns(&self.data, &mut out, self.grid.n_rg, self.grid.n_az, pulses);
+        out
+    }
 }
 
 /// The range reference filter on an `n_rg`-point grid: `W_r(f/B) · conj(S(f))`, and for
@@ -100,7 +115,8 @@ pub fn matched_filter(
         .collect()
 }
 
-/// Range-compresses raw data: range FFT per pulse, times the matched filter.
+/// Range-compresses raw data: range FFT per pulse, times the matched filter, written in the
+/// [`RangeSpectrum`] layout, range-frequency rows. The echo is only read.
 pub fn compress(
     echo: &RawEcho,
     radar: &Radar,
@@ -108,32 +124,34 @@ pub fn compress(
     range_filter: RangeFilter,
     planner: &mut FftPlanner<f32>,
 ) -> RangeSpectrum {
-    compress_owned(echo.clone(), radar, window, range_filter, planner)
-}
-
-/// [`compress`] in the raw echo's own buffer, for a caller that has no further use for it.
-pub fn compress_owned(
-    echo: RawEcho,
-    radar: &Radar,
-    window: &Window,
-    range_filter: RangeFilter,
-    planner: &mut FftPlanner<f32>,
-) -> RangeSpectrum {
     let grid = echo.grid;
+    let (n_az, n_rg) = (grid.n_az, grid.n_rg);
     let filter = matched_filter(radar, window, range_filter, &grid, planner);
-    let fft = FftPair::new(planner, grid.n_rg);
-    let mut data = echo.data;
-    fft_rows_then(&mut data, &fft.forward, |rows| {
-        for row in rows.chunks_exact_mut(grid.n_rg) {
-            for (s, h) in row.iter_mut().zip(&filter) {
-                *s *= h;
-            }
-        }
-    });
-    let in_band = filter
+    let in_band: Vec<bool> = filter
         .iter()
         .map(|h| *h != Complex32::new(0.0, 0.0))
         .collect();
+    let fft = planner.plan_fft_forward(n_rg);
+    let scratch_len = fft.get_immutable_scratch_len();
+    // Rows outside the band stay as `zeroed_touched` leaves them: zero, never written.
+    let mut data = zeroed_touched(n_az * n_rg);
+    rows_then_transpose(
+        &echo.data,
+        n_az,
+        n_rg,
+        &mut data,
+        &in_band,
+        || vec![Complex32::new(0.0, 0.0); scratch_len],
+        |scratch, _, echo_rows, pulses| {
+            // Straight from the echo into the block: the echo is only read.
+            fft.process_immutable_with_scratch(echo_rows, pulses, scratch);
+            for pulse in pulses.chunks_exact_mut(n_rg) {
+                for (s, h) in pulse.iter_mut().zip(&filter) {
+                    *s *= h;
+                }
+            }
+        },
+    );
     RangeSpectrum {
         grid,
         data,
@@ -145,9 +163,9 @@ pub fn compress_owned(
 /// identity. Returns `[n_az][n_rg]` compressed pulses.
 pub fn to_fast_time(spectrum: &RangeSpectrum, planner: &mut FftPlanner<f32>) -> Vec<Complex32> {
     let n = spectrum.grid.n_rg;
-    let fft = FftPair::new(planner, n);
-    let mut data = spectrum.data.clone();
-    fft_rows(&mut data, &fft.inverse);
+    let fft = planner.plan_fft_inverse(n);
+    let mut data = spectrum.pulses(0..spectrum.grid.n_az);
+    fft_rows(&mut data, &fft);
     let scale = 1.0 / n as f32;
     data.par_iter_mut().for_each(|s| *s *= scale);
     data

@@ -3,7 +3,8 @@
 //! Cumming & Wong ch. 6, with the steps of MODEL.md §7, on range-compressed spectra (shared by
 //! every strategy and only read here):
 //!
-//! 1. transpose to `[f_τ][t]`, first-order MoCo along each range-frequency row (MODEL.md §6,
+//! 1. on the spectra's `[f_τ][t]` rows (range compression writes them in that layout),
+//!    first-order MoCo along each range-frequency row (MODEL.md §6,
 //!    [`crate::moco::FirstOrder`]), azimuth FFT → 2-D frequency domain;
 //! 2. in the 2-D frequency domain, where both cost no extra FFT pair:
 //!    - SRC (C&W eq. 6.22, MODEL.md §7 step 4) at the reference range: multiply by
@@ -27,15 +28,20 @@
 //! Only the range bins inside `[near_range_m, far_range_m]` are carried from step 5 on, and they
 //! form the image: the zero-Doppler grid of MODEL.md §2, row `k` at `x = v t_k`.
 //!
-//! **Three passes through memory.** The steps run as three fused passes, each over blocks of
-//! [`super::fft::BLOCK_ROWS`] rows gathered by a transposing copy and processed while they are
-//! in cache ([`super::fft::transpose_then`], [`super::fft::transpose_into`],
-//! [`super::fft::columns_in_place`]):
-//! - pass 1, `[f_τ][t]` rows: step 1 and step 2 (range-frequency rows outside the range
-//!   filter's band are zero and are skipped);
-//! - pass 2, `[f_η][f_τ]` rows: steps 3 and 4, writing only the swath's bins, `[f_η][r]`;
-//! - pass 3, `[r][f_η]` columns of that buffer, in place: steps 5 to 7; the columns written
-//!   back are the image's `[t][r]` rows.
+//! **Three passes through memory.** The steps run as three fused passes over one workspace
+//! buffer, each over blocks of at most [`super::fft::BLOCK_ROWS`] rows processed while they are
+//! in cache:
+//! - pass 1, the spectra's `[f_τ][t]` rows, copied into the buffer: step 1 and step 2
+//!   (range-frequency rows outside the range filter's band are zero and are skipped);
+//! - pass 2, the buffer's `[f_η][f_τ]` columns, gathered by a transposing copy
+//!   ([`super::fft::columns_into`]): steps 3 and 4; only the swath's bins are kept, written back
+//!   into the same columns as `[r][f_η]` rows;
+//! - pass 3, those `[r][f_η]` rows ([`super::fft::rows_then_transpose`]): steps 5 to 7; each
+//!   block is written as columns of the image, `[t][r]`.
+//!
+//! The two transposing writes use non-temporal stores on cache-line-aligned blocks (the swath
+//! is widened to a multiple of 8 bins for that), and the image's pages are faulted in before
+//! its scatter ([`super::fft::zeroed_touched`]).
 //!
 //! Without second-order MoCo every step before the azimuth matched filter acts on each Doppler
 //! row alone, so the rows the filter zeroes are not computed at all.
@@ -49,7 +55,9 @@
 //! Assumptions: broadside geometry (zero Doppler centroid), Doppler band within the PRF, the
 //! stop-and-go model, SRC range-invariant (its QPE is about 0.02 rad at 150 MHz broadside).
 
-use super::fft::{FftPair, bin_frequency_hz, columns_in_place, transpose_into, transpose_then};
+use super::fft::{
+    BLOCK_ROWS, FftPair, bin_frequency_hz, columns_into, rows_then_transpose, zeroed_touched,
+};
 use super::phasor::{Phasors, rotate_affine};
 use super::range_compression::RangeSpectrum;
 use super::rcmc::SincInterpolator;
@@ -57,6 +65,7 @@ use super::{ImageGrid, Slc};
 use crate::moco::{FirstOrder, MocoGeometry, SecondOrder};
 use crate::scene::{C_MPS, MocoOrder, Scene};
 use num_complex::Complex32;
+use rayon::prelude::*;
 use rustfft::FftPlanner;
 use std::f64::consts::{FRAC_PI_4, PI};
 
@@ -69,20 +78,31 @@ pub fn migration_factor(doppler_hz: f64, wavelength_m: f64, speed_mps: f64) -> O
     (d2 > 0.0).then(|| d2.sqrt())
 }
 
-/// The range columns `[first, last]` that the image keeps: those inside the swath.
+/// The range columns `[first, last]` that the image keeps: those inside the swath, widened at
+/// the far edge (or, at the end of the record, the near edge) by at most 7 bins to a multiple
+/// of 8 columns where the record allows, so that every image row is a whole number of 64-byte
+/// cache lines and the focuser's last pass writes whole lines.
 pub fn swath_columns(scene: &Scene, n_rg: usize, tau0_s: f64, fs_hz: f64) -> (usize, usize) {
     let to_col = |r: f64| (2.0 * r / C_MPS - tau0_s) * fs_hz;
     let first = to_col(scene.swath.near_range_m).floor().max(0.0) as usize;
     let last = (to_col(scene.swath.far_range_m).ceil() as usize).min(n_rg - 1);
+    let width = (last + 1 - first).next_multiple_of(8);
+    let last = (first + width - 1).min(n_rg - 1);
+    let first = (last + 1).saturating_sub(width).min(first);
     (first, last)
 }
+
+/// Range bins between exact restarts of the matched filter's phase recurrence (pass 3): at
+/// most a block, so that a block holds at most one restart besides its first row.
+const MF_PERIOD: usize = BLOCK_ROWS;
 
 /// Buffers the focuser reuses from one call to the next: with several strategies (or a sweep)
 /// only the first call pays for touching fresh memory. The image itself is a new buffer per
 /// call, since the caller keeps it.
 #[derive(Debug, Default)]
 pub struct FocusWorkspace {
-    /// `n_rg · n_az` samples: pass 1's `[f_τ][f_η]` rows.
+    /// `n_rg · n_az` samples: pass 1's `[f_τ][f_η]` rows, then pass 2's `[r][f_η]` rows in
+    /// the first `n_keep`.
     spectra: Vec<Complex32>,
 }
 
@@ -124,7 +144,8 @@ fn focus_core(
     let az_scratch_len = az
         .forward
         .get_inplace_scratch_len()
-        .max(az.inverse.get_inplace_scratch_len());
+        .max(az.inverse.get_inplace_scratch_len())
+        .max(az.inverse.get_immutable_scratch_len());
     let rg_scratch_len = rg.inverse.get_inplace_scratch_len();
     let dopplers: Vec<f64> = (0..n_az).map(|b| bin_frequency_hz(b, n_az, prf)).collect();
     let d_of: Vec<Option<f64>> = dopplers
@@ -163,7 +184,7 @@ fn focus_core(
         .map(|b| d_of[b].filter(|_| second.is_some() || weights[b] != 0.0))
         .collect();
 
-    // Pass 1, on [f_τ][t] rows gathered block by block from the [t][f_τ] spectra:
+    // Pass 1, on the spectra's [f_τ][t] rows, copied block by block into the buffer:
     //  - first-order MoCo: row j (range frequency f0 + f_τ) times exp(+j4π (f0 + f_τ)
     //    Δr_ref(t_k) / c) along pulses k (MODEL.md §6);
     //  - azimuth FFT;
@@ -197,78 +218,83 @@ fn focus_core(
             .collect::<Vec<_>>(),
     );
     // Range frequencies outside the range filter's band are zero in every pulse: their rows
-    // stay zero, with no gather, MoCo, FFT or SRC.
+    // stay zero, with no copy, MoCo, FFT or SRC.
     let silent: Vec<bool> = spectrum.in_band.iter().map(|b| !b).collect();
     let mut buf = std::mem::take(&mut workspace.spectra);
     if buf.len() != n_az * n_rg {
         buf = super::fft::zeroed(n_az * n_rg);
     }
-    transpose_then(
-        &spectrum.data,
-        &mut buf,
-        n_az,
-        n_rg,
-        0..n_rg,
-        Some(&silent),
-        || {
-            (
-                vec![Complex32::new(0.0, 0.0); az_scratch_len],
-                vec![0.0f64; n_az],
-                [
-                    Phasors::ones(n_az),
-                    Phasors::ones(n_az),
-                    Phasors::ones(n_az),
-                ],
-            )
-        },
-        |(scratch, phases, [moco_now, src_now, src_step]), j0, block| {
-            let mut previous_hz = f64::INFINITY;
-            for (dj, row) in block.chunks_exact_mut(n_az).enumerate() {
-                if silent[j0 + dj] {
-                    // The recurrences restart at the next row that carries signal.
-                    previous_hz = f64::INFINITY;
-                    continue;
-                }
-                let f_tau = bin_frequency_hz(j0 + dj, n_rg, fs);
-                let restart = f_tau < previous_hz;
-                previous_hz = f_tau;
-                if let Some(moco) = &moco {
+    buf.par_chunks_mut(n_az * BLOCK_ROWS)
+        .zip(spectrum.data.par_chunks(n_az * BLOCK_ROWS))
+        .enumerate()
+        .for_each_init(
+            || {
+                (
+                    vec![Complex32::new(0.0, 0.0); az_scratch_len],
+                    vec![0.0f64; n_az],
+                    [
+                        Phasors::ones(n_az),
+                        Phasors::ones(n_az),
+                        Phasors::ones(n_az),
+                    ],
+                )
+            },
+            |(scratch, phases, [moco_now, src_now, src_step]), (bj, (block, rows_in))| {
+                let j0 = bj * BLOCK_ROWS;
+                let mut previous_hz = f64::INFINITY;
+                for (dj, (row, row_in)) in block
+                    .chunks_exact_mut(n_az)
+                    .zip(rows_in.chunks_exact(n_az))
+                    .enumerate()
+                {
+                    if silent[j0 + dj] {
+                        // The buffer is reused from call to call: its silent rows are zeroed
+                        // each time. The recurrences restart at the next row that carries
+                        // signal.
+                        row.fill(Complex32::new(0.0, 0.0));
+                        previous_hz = f64::INFINITY;
+                        continue;
+                    }
+                    row.copy_from_slice(row_in);
+                    let f_tau = bin_frequency_hz(j0 + dj, n_rg, fs);
+                    let restart = f_tau < previous_hz;
+                    previous_hz = f_tau;
+                    if let Some(moco) = &moco {
+                        if restart {
+                            moco.phases(f_tau, phases);
+                            moco_now.set(phases);
+                        }
+                        rotate_affine(row, None, moco_now, moco.step());
+                    }
+                    az.forward.process_with_scratch(row, scratch);
                     if restart {
-                        moco.phases(f_tau, phases);
-                        moco_now.set(phases);
+                        let src_phase = |f: f64, (linear, quadratic): (f64, f64)| {
+                            linear * f - quadratic * f * f
+                        };
+                        for (p, &c) in phases.iter_mut().zip(&coefficients) {
+                            *p = src_phase(f_tau, c);
+                        }
+                        src_now.set(phases);
+                        for (p, &c) in phases.iter_mut().zip(&coefficients) {
+                            *p = src_phase(f_tau + df, c) - src_phase(f_tau, c);
+                        }
+                        src_step.set(phases);
                     }
-                    rotate_affine(row, None, moco_now, moco.step());
+                    rotate_affine(row, None, src_now, src_step);
+                    src_step.advance(&src_curvature);
                 }
-                az.forward.process_with_scratch(row, scratch);
-                if restart {
-                    let src_phase =
-                        |f: f64, (linear, quadratic): (f64, f64)| linear * f - quadratic * f * f;
-                    for (p, &c) in phases.iter_mut().zip(&coefficients) {
-                        *p = src_phase(f_tau, c);
-                    }
-                    src_now.set(phases);
-                    for (p, &c) in phases.iter_mut().zip(&coefficients) {
-                        *p = src_phase(f_tau + df, c) - src_phase(f_tau, c);
-                    }
-                    src_step.set(phases);
-                }
-                rotate_affine(row, None, src_now, src_step);
-                src_step.advance(&src_curvature);
-            }
-        },
-    );
-    // Pass 2, on [f_η][f_τ] rows gathered block by block: range IFFT (scaled 1/n_rg), then
-    // the differential RCMC: output bin j takes the input at j + (r_j − R_ref)(1/D − 1) / Δr.
-    // Only the swath's range bins are kept, as [f_η][r] rows of the image buffer.
+            },
+        );
+    // Pass 2, on the buffer's [f_η][f_τ] columns, gathered block by block: range IFFT (scaled
+    // 1/n_rg), then the differential RCMC: output bin j takes the input at
+    // j + (r_j − R_ref)(1/D − 1) / Δr. Only the swath's range bins are kept, written back into
+    // the same columns of the buffer's first n_keep rows: [r][f_η].
     let interp = SincInterpolator::new(scene.processing.rcmc_taps);
     let rg_scale = 1.0 / n_rg as f32;
-    let mut image = super::fft::zeroed(n_az * n_keep);
-    transpose_into(
-        &buf,
+    columns_into(
+        &mut buf,
         n_rg,
         n_az,
-        0..n_az,
-        &mut image,
         n_keep,
         || vec![Complex32::new(0.0, 0.0); rg_scratch_len],
         |scratch, b0, block, out| {
@@ -277,8 +303,8 @@ fn focus_core(
                 .zip(out.chunks_exact_mut(n_keep))
                 .enumerate()
             {
-                // A row not needed stays as `fft::zeroed` left it.
                 let Some(d) = needed[b0 + db] else {
+                    out_row.fill(Complex32::new(0.0, 0.0));
                     continue;
                 };
                 rg.inverse.process_with_scratch(row, scratch);
@@ -291,11 +317,10 @@ fn focus_core(
             }
         },
     );
-    workspace.spectra = buf;
 
-    // Pass 3, on the [r][f_η] columns of the image buffer, in place: second-order MoCo
-    // (optional), the azimuth matched filter, the azimuth IFFT; the columns written back are
-    // the image's [t][r] rows.
+    // Pass 3, on the buffer's [r][f_η] rows, block by block: second-order MoCo (optional),
+    // the azimuth matched filter, the azimuth IFFT; each block is written as columns of the
+    // image, [t][r].
     // Outside the processed band the weight is zero and the phase does not matter.
     let migration: Vec<f64> = (0..n_az)
         .map(|b| {
@@ -312,10 +337,13 @@ fn focus_core(
             .map(|&d| 4.0 * PI * dr * f0 * d / C_MPS)
             .collect::<Vec<_>>(),
     );
-    columns_in_place(
-        &mut image,
-        n_az,
+    let mut image = zeroed_touched(n_az * n_keep);
+    rows_then_transpose(
+        &buf[..n_keep * n_az],
         n_keep,
+        n_az,
+        &mut image,
+        &vec![true; n_az],
         || {
             (
                 vec![Complex32::new(0.0, 0.0); az_scratch_len],
@@ -323,33 +351,48 @@ fn focus_core(
                 Phasors::ones(n_az),
             )
         },
-        |(scratch, phases, mf_now), i0, block| {
-            for (di, row) in block.chunks_exact_mut(n_az).enumerate() {
-                let r = r_of(first + i0 + di);
-                if let Some(second) = &second {
-                    az.inverse.process_with_scratch(row, scratch);
-                    second.apply_with(row, r, phases);
-                    az.forward.process_with_scratch(row, scratch);
+        |(scratch, phases, mf_now), i0, rows_in, block| {
+            match &second {
+                Some(second) => {
+                    az.inverse
+                        .process_immutable_with_scratch(rows_in, block, scratch);
+                    for (di, row) in block.chunks_exact_mut(n_az).enumerate() {
+                        second.apply_with(row, r_of(first + i0 + di), phases);
+                        az.forward.process_with_scratch(row, scratch);
+                    }
                 }
-                // + π/4: the stationary-phase constant of the azimuth spectrum. The azimuth
-                // phase −4π R(t)/λ has a negative second derivative −(4π/λ) v² cos³φ / R0, so
-                // ∫ e^{jφ(t)} dt ≈ sqrt(2π/|φ''|) e^{jφ(t*)} e^{−jπ/4} (C&W §3.3, the
-                // principle of stationary phase): without it a target's peak phase would be
-                // −π/4, not the phase of its σ, and would differ by π/4 from the exact
-                // backprojection image. The phase is affine in r: by recurrence along the
-                // block's range bins.
-                if di == 0 {
-                    let k = 4.0 * PI * r * f0 / C_MPS;
+                None => block.copy_from_slice(rows_in),
+            }
+            // + π/4: the stationary-phase constant of the azimuth spectrum. The azimuth
+            // phase −4π R(t)/λ has a negative second derivative −(4π/λ) v² cos³φ / R0, so
+            // ∫ e^{jφ(t)} dt ≈ sqrt(2π/|φ''|) e^{jφ(t*)} e^{−jπ/4} (C&W §3.3, the
+            // principle of stationary phase): without it a target's peak phase would be
+            // −π/4, not the phase of its σ, and would differ by π/4 from the exact
+            // backprojection image. The phase is affine in r: by recurrence along the
+            // range bins, restarted exactly at every MF_PERIOD-th bin of the swath whatever
+            // the blocks (their boundaries follow the image's address, for whole-line
+            // stores). A block that starts between two restarts catches up from the last one
+            // with the same multiplications, so every bin's phasor is the same bits for any
+            // partition, and the image does not depend on where it was allocated.
+            for (di, row) in block.chunks_exact_mut(n_az).enumerate() {
+                let i = i0 + di;
+                if di == 0 || i % MF_PERIOD == 0 {
+                    let restart = i / MF_PERIOD * MF_PERIOD;
+                    let k = 4.0 * PI * r_of(first + restart) * f0 / C_MPS;
                     for (p, &d) in phases.iter_mut().zip(&migration) {
                         *p = k * d + FRAC_PI_4;
                     }
                     mf_now.set(phases);
+                    for _ in restart..i {
+                        mf_now.advance(&mf_step);
+                    }
                 }
                 rotate_affine(row, Some(&weights), mf_now, &mf_step);
-                az.inverse.process_with_scratch(row, scratch);
             }
+            az.inverse.process_with_scratch(block, scratch);
         },
     );
+    workspace.spectra = buf;
 
     Slc {
         grid: ImageGrid {
