@@ -222,7 +222,8 @@ pub fn columns_into<S>(
 /// first begins where a 64-byte cache line begins. When `stride` is a multiple of 8 every row
 /// starts at the same offset within a line, so one shorter first block aligns all the others,
 /// and a scatter of each block writes whole lines. A calloc'd array starts 16 bytes into a
-/// line; on this Xeon, partial-line non-temporal stores took 3–4 times as long as whole ones.
+/// line; on this Xeon, a 4096² scatter of partial lines with non-temporal stores took about 4
+/// times as long as one of whole lines (52 ms against 12–13 ms).
 fn line_aligned_blocks(
     base: *const Complex32,
     stride: usize,
@@ -308,7 +309,7 @@ fn gather_columns(src: &[Complex32], out: &mut [Complex32], rows: usize, cols: u
 /// allows them (16-byte aligned rows): for a scatter into a strip-sized array, which will not
 /// be read again while it could still be in cache, they skip the read for ownership of each
 /// destination line and write whole lines straight to memory. On this 2-core Xeon a 4096²
-/// scatter took 13–14 ms with them against 30–31 ms without. The stores are fenced before the
+/// scatter took 12–15 ms with them against 30–39 ms without. The stores are fenced before the
 /// call returns, so the data is visible to whatever the caller synchronises with next.
 ///
 /// # Safety
@@ -472,9 +473,9 @@ pub fn zeroed(n: usize) -> Vec<Complex32> {
 
 /// [`zeroed`], with every page touched now, in parallel, each thread its own contiguous half:
 /// for an array whose first writes are a scatter. There every task's first rows cross every
-/// page, so both threads would fault the same pages one after the other, and a 4096² scatter
-/// into fresh pages took 2.5 times as long as the fault-in here and the scatter into
-/// resident pages together.
+/// page, so both threads would fault the same pages one after the other: a 4096² scatter into
+/// fresh pages took 33 ms, against 13–14 ms for the fault-in here and then 12–13 ms for the
+/// scatter.
 pub fn zeroed_touched(n: usize) -> Vec<Complex32> {
     let mut v = zeroed(n);
     let half = n.div_ceil(2).max(1);
