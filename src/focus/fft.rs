@@ -652,6 +652,38 @@ mod tests {
         }
     }
 
+    /// The blocks cover every index once, in order, none longer than a block, and, for rows a
+    /// multiple of 8 long, all but the first start on a cache line, whatever the base's offset.
+    #[test]
+    fn line_aligned_blocks_start_on_cache_lines() {
+        let backing = vec![Complex32::new(0.0, 0.0); 64];
+        for offset in 0..8 {
+            let base = backing[offset..].as_ptr();
+            for (stride, len) in [
+                (4096usize, 4096usize),
+                (3176, 100),
+                (24, 5),
+                (36, 70),
+                (8, 1),
+            ] {
+                let blocks = line_aligned_blocks(base, stride, len);
+                let covered: Vec<usize> = blocks.iter().flat_map(|b| b.clone()).collect();
+                assert_eq!(
+                    covered,
+                    (0..len).collect::<Vec<_>>(),
+                    "offset {offset}, {stride}"
+                );
+                assert!(blocks.iter().all(|b| b.len() <= BLOCK_ROWS));
+                if stride % 8 == 0 {
+                    for b in &blocks[1..] {
+                        let address = base as usize + 8 * b.start;
+                        assert_eq!(address % 64, 0, "offset {offset}, stride {stride}: {b:?}");
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn zeroed_is_zeros() {
         for n in [0usize, 1, 7, 1 << 16] {
