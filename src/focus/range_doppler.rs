@@ -92,8 +92,9 @@ pub fn swath_columns(scene: &Scene, n_rg: usize, tau0_s: f64, fs_hz: f64) -> (us
     (first, last)
 }
 
-/// Range bins between exact restarts of the matched filter's phase recurrence (pass 3): at
-/// most a block, so that a block holds at most one restart besides its first row.
+/// Range bins between exact restarts of the matched filter's phase recurrence (pass 3), fixed
+/// along the swath so that the image does not depend on where pass 3's blocks fall; one
+/// block's length, so that the recurrence runs no longer than it did with a restart per block.
 const MF_PERIOD: usize = BLOCK_ROWS;
 
 /// Buffers the focuser reuses from one call to the next: with several strategies (or a sweep)
