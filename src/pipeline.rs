@@ -423,10 +423,11 @@ pub fn score_image(
             .map(|(p, n)| p - n)
             .filter(|v| v.is_finite());
     }
+    let (entropy, contrast) = quality::entropy_and_contrast(&slc.data);
     Scored {
         measurements,
-        entropy: quality::image_entropy(&slc.data),
-        contrast: quality::image_contrast(&slc.data),
+        entropy,
+        contrast,
         noise_floor_db,
     }
 }
@@ -447,7 +448,8 @@ pub fn run(
     let mut echo = echo_stage(scene, progress, 3 + strategies.len())?;
     // The run's own echo: its reference image moves into the result instead of being copied.
     let reference = echo.reference.take();
-    run_on_echo(scene, &echo, reference, strategies, progress)
+    let mut buffers = RunBuffers::default();
+    run_on_echo(scene, &echo, reference, strategies, progress, &mut buffers)
 }
 
 /// What every strategy of a run shares, and what a sweep shares between runs with equal
@@ -546,7 +548,51 @@ pub fn run_with_echo(
     strategies: &[String],
     progress: &dyn Progress,
 ) -> Result<RunResult, PipelineError> {
-    run_on_echo(scene, echo, None, strategies, progress)
+    run_with_echo_in(
+        scene,
+        echo,
+        strategies,
+        progress,
+        &mut RunBuffers::default(),
+    )
+}
+
+/// What [`run_with_echo_in`] keeps from one run to the next on the same echo: the focuser's
+/// workspace (with the images handed back by [`RunBuffers::recycle`]) and the FFT plans. The
+/// results do not depend on it: every buffer is overwritten or zeroed before use.
+pub struct RunBuffers {
+    workspace: range_doppler::FocusWorkspace,
+    planner: FftPlanner<f32>,
+}
+
+impl Default for RunBuffers {
+    fn default() -> Self {
+        Self {
+            workspace: Default::default(),
+            planner: FftPlanner::new(),
+        }
+    }
+}
+
+impl RunBuffers {
+    /// Hands a finished run's images back for the next run's.
+    pub fn recycle(&mut self, result: RunResult) {
+        for o in result.strategies {
+            self.workspace.recycle(o.slc.data);
+        }
+    }
+}
+
+/// [`run_with_echo`] with buffers kept from an earlier run: a sweep's runs on one echo
+/// (`sweep::run`) fault in one focus workspace, not one per run.
+pub fn run_with_echo_in(
+    scene: &Scene,
+    echo: &EchoStage,
+    strategies: &[String],
+    progress: &dyn Progress,
+    buffers: &mut RunBuffers,
+) -> Result<RunResult, PipelineError> {
+    run_on_echo(scene, echo, None, strategies, progress, buffers)
 }
 
 /// [`run_with_echo`], with the reference image given by value when the caller owns it
@@ -557,6 +603,7 @@ fn run_on_echo(
     reference: Option<(Slc, usize, u64)>,
     strategies: &[String],
     progress: &dyn Progress,
+    buffers: &mut RunBuffers,
 ) -> Result<RunResult, PipelineError> {
     if echo.key != EchoKey::of(scene) {
         return Err(PipelineError::Runtime(
@@ -581,7 +628,7 @@ fn run_on_echo(
         &echo.true_track,
         &echo.spectrum,
     );
-    let mut planner = FftPlanner::new();
+    let RunBuffers { workspace, planner } = buffers;
 
     progress.stage(3, total, "navigation");
     let t = Instant::now();
@@ -593,7 +640,6 @@ fn run_on_echo(
     let expected = expected_targets(scene);
     let qconfig = quality_config(scene);
     let mut outcomes = Vec::with_capacity(parsed.len());
-    let mut workspace = range_doppler::FocusWorkspace::default();
     for (i, (name, spec)) in strategies.iter().zip(&parsed).enumerate() {
         progress.stage(4 + i, total, name);
         let t = Instant::now();
@@ -611,8 +657,8 @@ fn run_on_echo(
             spectrum,
             &estimate.track,
             &expected,
-            &mut workspace,
-            &mut planner,
+            workspace,
+            planner,
         )
         .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
         for (stage, s) in stage_s {

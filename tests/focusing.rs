@@ -277,3 +277,57 @@ fn fast_echo_matches_direct_reference() {
         assert!(energy > 0.0, "the reference echo is empty");
     }
 }
+
+/// A recycled image buffer is not zeroed before the focus writes into it
+/// (`FocusWorkspace::recycle`): every sample must be written, for every frequency-domain
+/// focuser, with and without second-order MoCo. A spare full of NaN must give the same bits
+/// as a fresh, zeroed buffer.
+#[test]
+fn a_recycled_image_buffer_is_wholly_overwritten() {
+    use sarmoco::focus::range_doppler::FocusWorkspace;
+    use sarmoco::scene::Focuser;
+    for moco in ["second", "first"] {
+        let scene = scene::load(
+            "ideal",
+            &[
+                format!("processing.moco=\"{moco}\""),
+                "motion.cross_track=[{amplitude_m = 0.5, frequency_hz = 0.2, phase_rad = 0.3}]"
+                    .into(),
+            ],
+        )
+        .unwrap();
+        let (_, _, track) = pipeline::true_motion(&scene).unwrap();
+        let raw = pipeline::synthesize_raw(&scene, &track);
+        let mut planner = FftPlanner::new();
+        let spectrum = pipeline::compress(&scene, &raw, &mut planner);
+        for focuser in [
+            Focuser::RangeDoppler,
+            Focuser::ChirpScaling,
+            Focuser::OmegaK,
+        ] {
+            let form = |workspace: &mut FocusWorkspace, planner: &mut FftPlanner<f32>| {
+                pipeline::form_image(&scene, focuser, &spectrum, &track, &[], workspace, planner)
+                    .unwrap()
+                    .0
+            };
+            let fresh = form(&mut FocusWorkspace::default(), &mut planner);
+            let mut workspace = FocusWorkspace::default();
+            workspace.recycle(vec![Complex32::new(f32::NAN, f32::NAN); fresh.data.len()]);
+            let reused = form(&mut workspace, &mut planner);
+            let differ = fresh
+                .data
+                .iter()
+                .zip(&reused.data)
+                .filter(|(a, b)| {
+                    a.re.to_bits() != b.re.to_bits() || a.im.to_bits() != b.im.to_bits()
+                })
+                .count();
+            assert_eq!(
+                differ,
+                0,
+                "{focuser:?}, moco {moco}: {differ} of {} samples differ from a fresh buffer's",
+                fresh.data.len()
+            );
+        }
+    }
+}

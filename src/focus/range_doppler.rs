@@ -107,13 +107,39 @@ pub fn swath_columns(scene: &Scene, n_rg: usize, tau0_s: f64, fs_hz: f64) -> (us
 const MF_PERIOD: usize = BLOCK_ROWS;
 
 /// Buffers the focuser reuses from one call to the next: with several strategies (or a sweep)
-/// only the first call pays for touching fresh memory. The image itself is a new buffer per
-/// call, since the caller keeps it.
+/// only the first call pays for touching fresh memory. The image is the caller's; a caller
+/// done with one may hand it back ([`FocusWorkspace::recycle`]) for a later image.
 #[derive(Debug, Default)]
 pub struct FocusWorkspace {
     /// `n_rg · n_az` samples: pass 1's `[f_τ][f_η]` rows, then pass 2's `[r][f_η]` rows in
     /// the first `n_keep`.
     spectra: Vec<Complex32>,
+    /// Images handed back, at most [`SPARE_IMAGES`].
+    spare_images: Vec<Vec<Complex32>>,
+}
+
+/// Most images a [`FocusWorkspace`] keeps for reuse: a run's strategies' images, in a sweep.
+const SPARE_IMAGES: usize = 8;
+
+impl FocusWorkspace {
+    /// Keeps `image`, the samples of an SLC the caller is done with, for a later image of the
+    /// same size: its pages are then written, not faulted in and zeroed by the kernel again
+    /// (a paper-scene image is 70 MB).
+    pub fn recycle(&mut self, image: Vec<Complex32>) {
+        if self.spare_images.len() < SPARE_IMAGES && !image.is_empty() {
+            self.spare_images.push(image);
+        }
+    }
+
+    /// An image of `n` samples: a spare one of that size if there is one, else
+    /// [`zeroed_touched`]. A spare one is not zeroed: the azimuth pass's scatter writes every
+    /// sample of the image (`tests/focusing.rs` focuses into a spare full of NaN).
+    fn image(&mut self, n: usize) -> Vec<Complex32> {
+        match self.spare_images.iter().position(|v| v.len() == n) {
+            Some(i) => self.spare_images.swap_remove(i),
+            None => zeroed_touched(n),
+        }
+    }
 }
 
 /// Focuses the shared range spectra along an estimated track (MODEL.md §6–7): first-order
@@ -458,7 +484,7 @@ fn focus_core(
                 .collect(),
         )
     });
-    let mut image = zeroed_touched(n_az * n_keep);
+    let mut image = workspace.image(n_az * n_keep);
     rows_then_transpose(
         &buf[..n_keep * n_az],
         n_keep,

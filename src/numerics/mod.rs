@@ -2,7 +2,8 @@
 //!
 //! Mathematics that several stages use and that knows nothing of radar: FFT plans and
 //! transposes, unit phasors, the sinc, spectral windows, cubic splines, Gauss-Markov
-//! processes, uniform sample times, series helpers and sample statistics. Nothing here imports from any
+//! processes, uniform sample times, series helpers, sample statistics and the power moments of a
+//! complex image. Nothing here imports from any
 //! other module of the crate (`tests/architecture.rs`).
 
 pub mod fft;
@@ -10,6 +11,7 @@ pub mod gauss_markov;
 pub mod npy_header;
 pub mod nufft;
 pub mod phasor;
+pub mod power_moments;
 pub mod sampling;
 pub mod series;
 pub mod sinc;

@@ -100,3 +100,92 @@ mod tests {
         assert!(t_975(31) < t_975(30) && t_975(31) > 2.03);
     }
 }
+
+/// Selection by rank among positive finite values in two streaming passes, without
+/// collecting them: the element [`RankSelector::nth`] returns is what
+/// `values.select_nth_unstable_by(rank, f64::total_cmp)` returns, bit for bit, without the
+/// copy of every value (an image's noise floor reads 10⁷ pixels).
+///
+/// Positive finite f64 order as their bit patterns do, so pass 1 ([`RankSelector::count`])
+/// counts them by their top 16 bits (the exponent and 4 mantissa bits: 16 bins per octave),
+/// and pass 2 keeps only the bin that holds the rank and selects in it. Both passes must see
+/// the same sequence. A value that is not positive and finite is a caller's error (debug
+/// assertion): such values would not order by their bits.
+pub struct RankSelector {
+    counts: Vec<u64>,
+    /// How many values pass 1 counted.
+    pub count: usize,
+}
+
+const RANK_SHIFT: u32 = 48;
+
+impl RankSelector {
+    /// Pass 1: the histogram of `values`.
+    pub fn count(values: impl Iterator<Item = f64>) -> Self {
+        let mut counts = vec![0u64; 1 << (64 - RANK_SHIFT)];
+        let mut count = 0usize;
+        for v in values {
+            debug_assert!(v > 0.0 && v.is_finite(), "{v} is not positive and finite");
+            counts[(v.to_bits() >> RANK_SHIFT) as usize] += 1;
+            count += 1;
+        }
+        Self { counts, count }
+    }
+
+    /// Pass 2: the element of rank `rank` (0-based, ascending) of the same values; `None`
+    /// when `rank` is not below [`RankSelector::count`].
+    pub fn nth(&self, values: impl Iterator<Item = f64>, rank: usize) -> Option<f64> {
+        let mut below = 0usize;
+        let (bin, in_bin) = self.counts.iter().enumerate().find_map(|(bin, &n)| {
+            let n = n as usize;
+            if rank < below + n {
+                Some((bin as u64, n))
+            } else {
+                below += n;
+                None
+            }
+        })?;
+        let mut kept = Vec::with_capacity(in_bin);
+        kept.extend(values.filter(|v| v.to_bits() >> RANK_SHIFT == bin));
+        let (_, nth, _) = kept.select_nth_unstable_by(rank - below, f64::total_cmp);
+        Some(*nth)
+    }
+}
+
+#[cfg(test)]
+mod selection_tests {
+    use super::RankSelector;
+    use rand::{Rng, SeedableRng};
+
+    /// Against the sort it replaces, on values spread over many octaves, on ties, and at the
+    /// ends of the ranks.
+    #[test]
+    fn the_two_pass_selection_equals_the_sort() {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let spread: Vec<f64> = (0..20_001)
+            .map(|_| -rng.random::<f64>().max(1e-300).ln() * 10f64.powi(rng.random_range(-30..30)))
+            .collect();
+        let ties: Vec<f64> = (0..5_000).map(|i| [1.5, 2.0, 2.0, 1e-7][i % 4]).collect();
+        for values in [&spread, &ties] {
+            let mut sorted = values.clone();
+            sorted.sort_by(f64::total_cmp);
+            for rank in [0, 1, values.len() / 3, values.len() / 2, values.len() - 1] {
+                let selector = RankSelector::count(values.iter().copied());
+                assert_eq!(selector.count, values.len());
+                let got = selector.nth(values.iter().copied(), rank);
+                assert_eq!(
+                    got.map(f64::to_bits),
+                    Some(sorted[rank].to_bits()),
+                    "rank {rank}: {got:?} against {}",
+                    sorted[rank]
+                );
+            }
+            let selector = RankSelector::count(values.iter().copied());
+            assert_eq!(selector.nth(values.iter().copied(), values.len()), None);
+        }
+        assert_eq!(
+            RankSelector::count(std::iter::empty()).nth(std::iter::empty(), 0),
+            None
+        );
+    }
+}

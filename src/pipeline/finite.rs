@@ -14,7 +14,18 @@ use num_complex::Complex32;
 /// The first non-finite sample of `data` (row-major, `n_cols` columns) and how many there are.
 pub fn first_non_finite(data: &[Complex32], n_cols: usize) -> Option<(usize, usize, usize)> {
     let bad = |s: &Complex32| !(s.re.is_finite() && s.im.is_finite());
-    let first = data.iter().position(bad)?;
+    // Chunks with a branch-free test first: the raw strip alone is 10⁸ samples, and an
+    // early-exit scan of each sample does not vectorise. A float is not finite exactly when
+    // its exponent bits are all ones.
+    const CHUNK: usize = 1024;
+    let any_bad = |chunk: &[Complex32]| {
+        chunk.iter().fold(0u32, |acc, s| {
+            let e = |x: f32| u32::from(x.to_bits() & 0x7f80_0000 == 0x7f80_0000);
+            acc | e(s.re) | e(s.im)
+        }) != 0
+    };
+    let chunk = data.chunks(CHUNK).position(any_bad)?;
+    let first = chunk * CHUNK + data[chunk * CHUNK..].iter().position(bad)?;
     let count = data[first..].iter().filter(|s| bad(s)).count();
     let n = n_cols.max(1);
     Some((first / n, first % n, count))
@@ -86,5 +97,41 @@ pub fn check_track(what: &str, t_s: &[f64], position_m: &[[f64; 3]]) -> Result<(
              what the estimator can represent; give physical values",
             t_s[i]
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_non_finite;
+    use num_complex::Complex32;
+
+    /// The chunked scan finds what a plain scan finds: the first non-finite sample and their
+    /// count, on either part, at chunk edges, and for each kind of non-finite value.
+    #[test]
+    fn the_chunked_scan_finds_the_first_non_finite_sample() {
+        let n = 5000;
+        for &at in &[0, 1, 1023, 1024, 1025, 3071, n - 1] {
+            for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+                for on_re in [true, false] {
+                    let mut data = vec![Complex32::new(1.0, f32::MAX); n];
+                    let s = if on_re {
+                        Complex32::new(bad, 0.0)
+                    } else {
+                        Complex32::new(0.0, bad)
+                    };
+                    data[at] = s;
+                    data[n - 1 - (n - 1 - at) / 2] = s;
+                    let count = if at == n - 1 - (n - 1 - at) / 2 { 1 } else { 2 };
+                    assert_eq!(
+                        first_non_finite(&data, 100),
+                        Some((at / 100, at % 100, count)),
+                        "a {bad} at {at}"
+                    );
+                }
+            }
+        }
+        let clean = vec![Complex32::new(f32::MIN_POSITIVE, -f32::MAX); n];
+        assert_eq!(first_non_finite(&clean, 100), None);
+        assert_eq!(first_non_finite(&[], 100), None);
     }
 }

@@ -4,6 +4,8 @@
 //! noise floor of README, "Noise, peak loss and image SNR").
 
 use super::{ImageGrid, QualityConfig, finite};
+use crate::numerics::power_moments::power_moments;
+use crate::numerics::stats::RankSelector;
 use crate::scene::ExpectedTarget;
 use num_complex::Complex;
 
@@ -33,22 +35,25 @@ pub fn noise_floor_db(
             .iter()
             .all(|t| (x - t.azimuth_m).abs() > config.search_azimuth_m)
     };
-    let mut quiet: Vec<f64> = image
-        .chunks_exact(grid.n_rg)
-        .enumerate()
-        .filter(|(k, _)| far_from_targets(*k))
-        .flat_map(|(_, row)| row.iter().map(power))
-        .filter(formed)
-        .collect();
-    if quiet.len() < NOISE_MIN_PIXELS {
-        quiet = image.iter().map(power).filter(formed).collect();
-    }
-    if quiet.is_empty() {
-        return None;
-    }
-    let mid = quiet.len() / 2;
-    let (_, median, _) = quiet.select_nth_unstable_by(mid, f64::total_cmp);
-    finite(10.0 * (*median / std::f64::consts::LN_2).log10())
+    // The rows are read twice (to count, then to select: `RankSelector`) rather than copied,
+    // which on a 10⁷-pixel image is a fresh 80 MB array per strategy.
+    let quiet = || {
+        image
+            .chunks_exact(grid.n_rg)
+            .enumerate()
+            .filter(|(k, _)| far_from_targets(*k))
+            .flat_map(|(_, row)| row.iter().map(power))
+            .filter(formed)
+    };
+    let whole = || image.iter().map(power).filter(formed);
+    let selector = RankSelector::count(quiet());
+    let median = if selector.count >= NOISE_MIN_PIXELS {
+        selector.nth(quiet(), selector.count / 2)
+    } else {
+        let selector = RankSelector::count(whole());
+        selector.nth(whole(), selector.count / 2)
+    }?;
+    finite(10.0 * (median / std::f64::consts::LN_2).log10())
 }
 
 /// Fewest target-free pixels for [`noise_floor_db`] to measure on them alone.
@@ -57,42 +62,37 @@ pub const NOISE_MIN_PIXELS: usize = 1000;
 /// Image entropy `−Σ p ln p`, `p = |s|²/Σ|s|²` (nats). Lower is sharper. Non-finite samples
 /// are skipped; an image without energy has entropy 0.
 pub fn image_entropy(image: &[Complex<f32>]) -> f64 {
-    let powers = || {
-        image
-            .iter()
-            .map(|s| (s.re as f64).powi(2) + (s.im as f64).powi(2))
-            .filter(|p| p.is_finite())
-    };
-    let total: f64 = powers().sum();
-    if !(total > 0.0 && total.is_finite()) {
-        return 0.0;
-    }
-    let h = -powers()
-        .filter(|&p| p > 0.0)
-        .map(|p| {
-            let q = p / total;
-            q * q.ln()
-        })
-        .sum::<f64>();
-    h.max(0.0)
+    entropy_and_contrast(image).0
 }
 
 /// Image contrast `std(|s|²)/mean(|s|²)` (population std). Higher is sharper. Non-finite
 /// samples are skipped; an image without energy has contrast 0.
 pub fn image_contrast(image: &[Complex<f32>]) -> f64 {
-    let powers: Vec<f64> = image
-        .iter()
-        .map(|s| (s.re as f64).powi(2) + (s.im as f64).powi(2))
-        .filter(|p| p.is_finite())
-        .collect();
-    if powers.is_empty() {
-        return 0.0;
-    }
-    let mean = powers.iter().sum::<f64>() / powers.len() as f64;
-    if !(mean > 0.0 && mean.is_finite()) {
-        return 0.0;
-    }
-    let var = powers.iter().map(|p| (p - mean).powi(2)).sum::<f64>() / powers.len() as f64;
-    let c = var.sqrt() / mean;
-    if c.is_finite() { c } else { 0.0 }
+    entropy_and_contrast(image).1
+}
+
+/// [`image_entropy`] and [`image_contrast`] together, from one pass over the image
+/// ([`power_moments`]):
+///
+/// - entropy `H = ln T − (Σ p ln p)/T`, `T = Σ p`, which is `−Σ (p/T) ln(p/T)` with no division
+///   per pixel; its rounding error is about `1e-16 · |ln p|`, a few `1e-14` nats at most;
+/// - contrast `sqrt(Σp²/n − mean²)/mean`. The difference loses `log10(1 + 1/c²)` digits to
+///   cancellation at contrast `c`: under 4 digits of 16 for any `c ≥ 0.01`.
+pub fn entropy_and_contrast(image: &[Complex<f32>]) -> (f64, f64) {
+    let m = power_moments(image);
+    let total = m.sum;
+    let entropy = if total > 0.0 && total.is_finite() {
+        (total.ln() - m.sum_p_ln_p / total).max(0.0)
+    } else {
+        0.0
+    };
+    let mean = total / m.count.max(1) as f64;
+    let contrast = if m.count > 0 && mean > 0.0 && mean.is_finite() {
+        let var = (m.sum_sq / m.count as f64 - mean * mean).max(0.0);
+        let c = var.sqrt() / mean;
+        if c.is_finite() { c } else { 0.0 }
+    } else {
+        0.0
+    };
+    (entropy, contrast)
 }

@@ -56,7 +56,9 @@ pub mod theory;
 
 pub use cut::{CutMetrics, ISLR_CELLS, analyse_cut};
 use defocus::defocus_reasons;
-pub use image::{NOISE_MIN_PIXELS, image_contrast, image_entropy, noise_floor_db};
+pub use image::{
+    NOISE_MIN_PIXELS, entropy_and_contrast, image_contrast, image_entropy, noise_floor_db,
+};
 pub use theory::{ResponseCut, impulse_response_power, theory_cut};
 
 use std::cell::RefCell;

@@ -291,6 +291,7 @@ fn run_group(
         t.add("range_compression", echo.range_compression_s);
     }
     let mut memo = Memo::default();
+    let mut buffers = pipeline::RunBuffers::default();
     let mut out = Vec::with_capacity(group.len());
     for (spec, scene) in group {
         let after_echo = after_echo_key(scene);
@@ -312,7 +313,7 @@ fn run_group(
             .collect();
         let mut fresh: Vec<Row> = Vec::new();
         if !todo.is_empty() {
-            let result = pipeline::run_with_echo(scene, &echo, &todo, &Silent)
+            let result = pipeline::run_with_echo_in(scene, &echo, &todo, &Silent, &mut buffers)
                 .map_err(|e| run_error(plan, spec, e))?;
             let mut t = timing.lock().expect("timing lock");
             for (stage, s) in &result.timings_s {
@@ -322,6 +323,7 @@ fn run_group(
             }
             drop(t);
             fresh = imaging_rows(spec, &result)?;
+            buffers.recycle(result);
         }
         // The rows in the strategy list's order, each strategy's rows in target order.
         let mut rows = Vec::new();
