@@ -34,6 +34,7 @@ use crate::quality::{self, Measurement, QualityConfig, Theory};
 use crate::scene::{BpRegion, EchoKey, ExpectedTarget, Focuser, Navigation, Scene, Strategy};
 use crate::sensors::{self, NavLog};
 use crate::trajectory::{Track, TrueTrajectory, nominal_position_m};
+use num_complex::Complex32;
 use rayon::prelude::*;
 use rustfft::FftPlanner;
 use std::time::Instant;
@@ -449,6 +450,7 @@ pub fn run(
     // The run's own echo: its reference image moves into the result instead of being copied.
     let reference = echo.reference.take();
     let mut buffers = RunBuffers::default();
+    buffers.adopt(strategies, echo.raw_buffer.take());
     run_on_echo(scene, &echo, reference, strategies, progress, &mut buffers)
 }
 
@@ -468,6 +470,10 @@ pub struct EchoStage {
     pub reference_s: Option<f64>,
     pub echo_s: f64,
     pub range_compression_s: f64,
+    /// The raw strip's buffer, once compressed: the focuser's workspace is the same size, so
+    /// a caller that focuses next hands it over ([`RunBuffers::adopt`]) instead of freeing it
+    /// and faulting in as much fresh memory; every caller takes it at once.
+    pub raw_buffer: Option<Vec<Complex32>>,
 }
 
 /// Steps 1 and 2 of [`run`]: the true motion, the echo along it, its range compression. The
@@ -507,7 +513,7 @@ pub fn echo_stage(
     progress.stage(2, total, "range compression");
     let t = Instant::now();
     let spectrum = compress(scene, &raw, &mut planner);
-    drop(raw);
+    let raw_buffer = Some(raw.data);
     let n_rg = spectrum.grid.n_rg;
     finite::check_samples(
         "the range spectra",
@@ -527,6 +533,7 @@ pub fn echo_stage(
         reference_s,
         echo_s,
         range_compression_s: t.elapsed().as_secs_f64(),
+        raw_buffer,
     })
 }
 
@@ -575,6 +582,25 @@ impl Default for RunBuffers {
 }
 
 impl RunBuffers {
+    /// Takes the echo stage's raw buffer ([`EchoStage::raw_buffer`]) as the focus workspace
+    /// when `strategies` all focus in the frequency domain, which uses it; otherwise frees it
+    /// (backprojection needs no workspace, and would only carry the raw strip's memory).
+    pub fn adopt(&mut self, strategies: &[String], raw: Option<Vec<Complex32>>) {
+        let frequency_domain = |s: &String| {
+            s.parse::<Strategy>().is_ok_and(|s| {
+                matches!(
+                    s.focuser,
+                    Focuser::RangeDoppler | Focuser::ChirpScaling | Focuser::OmegaK
+                )
+            })
+        };
+        if let Some(raw) = raw
+            && strategies.iter().all(frequency_domain)
+        {
+            self.workspace.adopt(raw);
+        }
+    }
+
     /// Hands a finished run's images back for the next run's.
     pub fn recycle(&mut self, result: RunResult) {
         for o in result.strategies {

@@ -29,9 +29,15 @@ fn memory_above_max_memory_gb_exits_2_before_computing() {
     let line = String::from_utf8_lossy(&o.stderr).trim().to_string();
     assert_eq!(o.status.code(), Some(2), "stderr {line}");
     assert_eq!(line.lines().count(), 1, "not one line: {line}");
+    // The figure is the library's estimate, not a number copied here.
+    let paper = scene::load("paper", &[]).unwrap();
+    let needs = format!(
+        "needs about {:.2} GB",
+        scene::memory::estimate_run(&paper, &paper.strategies).peak_bytes / 1e9
+    );
     for n in [
         "memory",
-        "needs about 1.",
+        needs.as_str(),
         "GB",
         "platform.duration_s",
         "radar.sample_rate_hz",
@@ -126,7 +132,7 @@ fn peak_rss_bytes(name: &str, args: &[&str]) -> f64 {
 /// the paper run peaked 3 % lower on one thread). Hence the bounds, `estimate / measured`:
 /// - `paper` and `bench`: 1 ± 0.05 (measured: see the test's output). The formula counts the
 ///   two strips the focuser keeps (the shared spectra and its workspace, through scoring)
-///   and the allocator's retention of scoring's per-thread buffers (`scene::memory`).
+///   and the buffers of the chip being scored (`scene::memory`).
 #[cfg(target_os = "linux")]
 #[test]
 fn the_memory_estimate_follows_the_peak_rss_measured_now() {

@@ -131,6 +131,14 @@ impl FocusWorkspace {
         }
     }
 
+    /// Takes `buffer` (any contents: pass 1 writes or zeroes every row) as the spectra
+    /// workspace, if there is none yet.
+    pub fn adopt(&mut self, buffer: Vec<Complex32>) {
+        if self.spectra.is_empty() {
+            self.spectra = buffer;
+        }
+    }
+
     /// An image of `n` samples: a spare one of that size if there is one, else
     /// [`zeroed_touched`]. A spare one is not zeroed: the azimuth pass's scatter writes every
     /// sample of the image (`tests/focusing.rs` focuses into a spare full of NaN).

@@ -12,16 +12,16 @@
 //! of the stages:
 //! - **echo and range compression:** the raw strip and its range spectra, `2 N · 8`;
 //! - **focusing the last strategy:** the shared spectra and the focuser's workspace (one
-//!   strip, allocated by the first range-Doppler focus, backprojection's pilot image
-//!   included, and kept to the end of the run), `2 N · 8`, the image being formed, `M · 8`,
+//!   strip: the raw strip's buffer, handed over once compressed, or allocated by the first
+//!   range-Doppler focus, backprojection's pilot image included, and kept to the end of the
+//!   run), `2 N · 8`, the image being formed, `M · 8`,
 //!   and the `S − 1` images and chips already kept, `(S − 1)(M · 8 + T · C · 4)`
 //!   (backprojection's own working space is bounded by `2 N + M` samples, autofocus adds
 //!   `M`);
-//! - **scoring:** the spectra, the workspace, every image and chip, and per worker thread the
-//!   buffers of one chip (`f64` complex, power and `f32` copy, `C · 28` bytes) twice: the
-//!   allocator keeps the previous target's freed buffers resident (glibc raises its mmap
-//!   threshold after a free, so buffers of this size come back from the heap), which the
-//!   peak resident size counts;
+//! - **scoring:** the spectra, the workspace, every image and chip, and the buffers of the
+//!   chip being measured (`f64` complex, power and `f32` copy, `C · 28` bytes; the targets
+//!   are measured one after the other). The image-wide scores stream over the image and keep
+//!   no copy of it (`quality::image`);
 //!
 //! plus, for scenes with surfaces, two copies of the scatterer set (40 bytes each) and the
 //! reference image `M · 8`; plus what every stage holds: the tracks (`n_az · 24` bytes per track, `2 S + 4` of them),
@@ -105,10 +105,9 @@ pub fn estimate_run(scene: &Scene, strategies: &[String]) -> MemoryEstimate {
     // The shared range spectra and the focuser's workspace, one strip each.
     let strips = 2.0 * n * SAMPLE_BYTES;
     let kept_per_strategy = m * SAMPLE_BYTES + chips_per_strategy;
-    let threads = rayon::current_num_threads() as f64;
     let echo_stage = 2.0 * n * SAMPLE_BYTES;
     let focus_stage = strips + max_working + (s - 1.0) * kept_per_strategy;
-    let score_stage = strips + s * kept_per_strategy + threads * chip * 28.0 * 2.0;
+    let score_stage = strips + s * kept_per_strategy + chip * 28.0;
     let navigation_bytes = navigation_bytes(scene, n_az, 2.0 * s + 4.0);
     // Scenes with surfaces: the scatterer set (generated, then sorted by x: two copies at
     // once) lives through the echoes, and the reference image through the run.

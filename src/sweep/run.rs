@@ -282,7 +282,7 @@ fn run_group(
 ) -> Result<Vec<(usize, Vec<Row>)>, SweepError> {
     let (first_spec, first_scene) = &group[0];
     let total = 3 + plan.strategies.len();
-    let echo = pipeline::echo_stage(first_scene, &Silent, total)
+    let mut echo = pipeline::echo_stage(first_scene, &Silent, total)
         .map_err(|e| run_error(plan, first_spec, e))?;
     {
         let mut t = timing.lock().expect("timing lock");
@@ -292,6 +292,7 @@ fn run_group(
     }
     let mut memo = Memo::default();
     let mut buffers = pipeline::RunBuffers::default();
+    buffers.adopt(&plan.strategies, echo.raw_buffer.take());
     let mut out = Vec::with_capacity(group.len());
     for (spec, scene) in group {
         let after_echo = after_echo_key(scene);
