@@ -108,12 +108,23 @@ pub struct SimulateArgs {
     /// Override a scene key by dotted path (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+    /// Also write the phase history as `raw.cphd`, a CPHD 1.0.1 (`cphd`), beside `raw.npy`
+    /// (`npy`).
+    #[arg(long, value_parser = ["npy", "cphd"], default_value = "npy")]
+    pub format: String,
+    /// The CPHD's PVP positions along this track (CSV t_s,x_m,y_m,z_m) instead of the true APC.
+    #[arg(long, value_name = "TRACK.csv", conflicts_with = "estimate")]
+    pub track: Option<PathBuf>,
+    /// The CPHD's PVP positions along a strategy's estimate from the simulated sensor logs
+    /// (none, imu, geostar, imu+geostar, imu+geostar-rts, truth).
+    #[arg(long, value_name = "STRATEGY")]
+    pub estimate: Option<String>,
     #[command(flatten)]
     pub common: CommonArgs,
 }
 
 #[derive(Args, Debug, Clone)]
-#[command(group(clap::ArgGroup::new("track_source").required(true).args(["track", "estimate"])))]
+#[command(group(clap::ArgGroup::new("track_source").required(true).args(["track", "estimate", "cphd"])))]
 pub struct FocusArgs {
     /// The directory sarmoco simulate wrote.
     pub raw_dir: PathBuf,
@@ -124,6 +135,10 @@ pub struct FocusArgs {
     /// imu+geostar, imu+geostar-rts, or truth (reads truth.csv); optionally NAV/bp.
     #[arg(long, value_name = "STRATEGY")]
     pub estimate: Option<String>,
+    /// Focus the phase history of this CPHD (e.g. RAW_DIR/raw.cphd) along its PVP positions,
+    /// instead of raw.npy along a track; the scene comes from RAW_DIR/raw.json.
+    #[arg(long, value_name = "FILE.cphd")]
+    pub cphd: Option<PathBuf>,
     /// Focuser (default: the strategy's, else the scene's).
     #[arg(long, value_parser = ["rda", "csa", "wk", "bp", "ffbp"])]
     pub focuser: Option<String>,

@@ -150,6 +150,21 @@ fn begin(dir: &Path, command: &str) -> Result<Staging, Failure> {
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), Failure> {
+    let cphd = match (args.format.as_str(), &args.track, &args.estimate) {
+        ("cphd", None, None) => Some(stages::cphd::CphdTrack::Truth),
+        ("cphd", Some(t), None) => Some(stages::cphd::CphdTrack::File(t.clone())),
+        ("cphd", None, Some(e)) => Some(stages::cphd::CphdTrack::Estimate(
+            e.parse()
+                .map_err(|m| Failure::input(format!("--estimate: {m}")))?,
+        )),
+        (_, None, None) => None,
+        _ => {
+            return Err(Failure::input(
+                "--track/--estimate: they choose the CPHD's PVP track: add --format cphd, or \
+                 drop them (raw.npy is always along the true track)",
+            ));
+        }
+    };
     let tree = scene::load_tree(&args.scene, &args.set)?;
     let scene = scene::from_tree(tree.clone())?;
     scene::validate::require_targets(&scene)?;
@@ -158,7 +173,7 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     scene::memory::check(&estimate, limit_bytes, &limit_source)?;
     scene::memory::reserve(estimate.peak_bytes)?;
     let staging = begin(&args.common.out, "simulate")?;
-    let done = stages::simulate(tree, staging.dir()).map_err(stage_failure)?;
+    let done = stages::simulate(tree, staging.dir(), cphd.as_ref()).map_err(stage_failure)?;
     staging.publish("raw.json").map_err(Failure::runtime)?;
     if !args.common.quiet {
         let g = done.scene.data_grid();
@@ -176,23 +191,36 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
 }
 
 fn focus(args: FocusArgs) -> Result<(), Failure> {
-    let source = match (&args.track, &args.estimate) {
-        (Some(t), None) => stages::TrackSource::File(t.clone()),
-        (None, Some(e)) => stages::TrackSource::Estimate(
-            e.parse()
-                .map_err(|m| Failure::input(format!("--estimate: {m}")))?,
-        ),
-        _ => {
-            return Err(Failure::input(
-                "give exactly one of --track TRACK.csv and --estimate STRATEGY",
-            ));
-        }
-    };
     let focuser = args
         .focuser
         .as_deref()
         .map(|f| scene::Focuser::from_name(f).unwrap_or(scene::Focuser::RangeDoppler));
-    let input = stages::read_raw(&args.raw_dir).map_err(stage_failure)?;
+    let (input, source) = match (&args.track, &args.estimate, &args.cphd) {
+        (Some(t), None, None) => (
+            stages::read_raw(&args.raw_dir).map_err(stage_failure)?,
+            stages::TrackSource::File(t.clone()),
+        ),
+        (None, Some(e), None) => {
+            let spec = e
+                .parse()
+                .map_err(|m| Failure::input(format!("--estimate: {m}")))?;
+            (
+                stages::read_raw(&args.raw_dir).map_err(stage_failure)?,
+                stages::TrackSource::Estimate(spec),
+            )
+        }
+        (None, None, Some(c)) => {
+            let (input, track) =
+                stages::cphd::read_raw_cphd(&args.raw_dir, c).map_err(stage_failure)?;
+            let path = c.clone();
+            (input, stages::TrackSource::Cphd { path, track })
+        }
+        _ => {
+            return Err(Failure::input(
+                "give exactly one of --track TRACK.csv, --estimate STRATEGY and --cphd FILE",
+            ));
+        }
+    };
     let staging = begin(&args.common.out, "focus")?;
     let focused = stages::focus(&input, &source, focuser).map_err(stage_failure)?;
     let format = if args.format == "sicd" {

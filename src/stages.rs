@@ -33,6 +33,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 pub mod checks;
+pub mod cphd;
 
 /// A stage failed: bad input (exit code 2) or a failure while running (exit code 1).
 #[derive(Debug, thiserror::Error)]
@@ -70,13 +71,18 @@ pub struct Simulated {
     pub files: Vec<String>,
 }
 
-/// Simulates the scene of `tree` (a scene file's tree after `--set`) into `out`.
-pub fn simulate(tree: toml::Table, out: &Path) -> Result<Simulated, StageError> {
+/// Simulates the scene of `tree` (a scene file's tree after `--set`) into `out`; with `cphd`,
+/// writes `raw.cphd` too, its PVPs along that track ([`cphd`]).
+pub fn simulate(
+    tree: toml::Table,
+    out: &Path,
+    cphd: Option<&cphd::CphdTrack>,
+) -> Result<Simulated, StageError> {
     let scene_json =
         serde_json::to_value(&tree).map_err(|e| StageError::Input(format!("scene: {e}")))?;
     let scene = scene::from_tree(tree).map_err(|e| StageError::Input(e.to_string()))?;
     scene::validate::require_targets(&scene).map_err(|e| StageError::Input(e.to_string()))?;
-    let (truth, _pulse_t_s, true_track) = pipeline::true_motion(&scene)?;
+    let (truth, pulse_t_s, true_track) = pipeline::true_motion(&scene)?;
     let raw = pipeline::synthesize_raw(&scene, &true_track);
     let (n_rg, axes) = (raw.grid.n_rg, pipeline::RAW_AXES);
     pipeline::finite::check_samples("the raw echoes", &raw.data, n_rg, axes, &scene)
@@ -85,8 +91,14 @@ pub fn simulate(tree: toml::Table, out: &Path) -> Result<Simulated, StageError> 
         pipeline::simulate_nav(&scene, &truth).map_err(|e| StageError::Input(e.to_string()))?;
     let grid = raw.grid;
     npy::write_complex64(&out.join(p::RAW_NPY), &[grid.n_az, grid.n_rg], &raw.data)?;
-    drop(raw);
     let mut files = vec![p::RAW_NPY.to_string(), p::TRUTH_CSV.to_string()];
+    if let Some(source) = cphd {
+        let pvp = cphd::pvp_track(&scene, source, &true_track, nav.as_ref(), &pulse_t_s)?;
+        let path = out.join(p::RAW_CPHD);
+        crate::output::cphd::write_cphd(&path, &scene, &raw, &pvp.1, &pvp.0)?;
+        files.push(p::RAW_CPHD.to_string());
+    }
+    drop(raw);
     p::write_track_csv(&out.join(p::TRUTH_CSV), &true_track)?;
     if let Some(nav) = &nav {
         p::write_nav_logs(out, nav)?;
@@ -104,6 +116,9 @@ pub fn simulate(tree: toml::Table, out: &Path) -> Result<Simulated, StageError> 
     listed.insert("raw".into(), json!(p::RAW_NPY));
     listed.insert("truth".into(), json!(p::TRUTH_CSV));
     listed.insert("targets".into(), json!(p::TARGETS_JSON));
+    if cphd.is_some() {
+        listed.insert("cphd".into(), json!(p::RAW_CPHD));
+    }
     if nav.is_some() {
         listed.insert("imu".into(), json!(p::IMU_CSV));
         listed.insert("geostar".into(), json!(p::GEOSTAR_CSV));
@@ -211,7 +226,43 @@ pub struct RawInput {
 
 /// Reads `raw.json` and `raw.npy` of `dir`, checking them against each other.
 pub fn read_raw(dir: &Path) -> Result<RawInput, StageError> {
+    let (json_path, scene, digests) = read_raw_scene(dir)?;
+    let npy_path = dir.join(p::RAW_NPY);
+    let (shape, data) =
+        npy::read_complex64(&npy_path).map_err(|m| ProductError::new(&npy_path, m))?;
+    let grid = scene.data_grid();
+    if shape != [grid.n_az, grid.n_rg] {
+        return Err(StageError::Input(
+            ProductError::new(
+                &npy_path,
+                format!(
+                    "has shape {shape:?}, but raw.json grid says [n_pulses, n_samples] = [{}, {}]: \
+                     the files are from different runs; simulate again",
+                    grid.n_az, grid.n_rg
+                ),
+            )
+            .to_string(),
+        ));
+    }
+    // After the shape, whose message is the more specific.
+    checks::verify_digest(dir, p::RAW_NPY, &digests, &json_path, true)?;
+    pipeline::finite::check_samples("its samples", &data, grid.n_rg, pipeline::RAW_AXES, &scene)
+        .map_err(|m| StageError::Input(ProductError::new(&npy_path, m).to_string()))?;
+    Ok(RawInput {
+        dir: dir.to_path_buf(),
+        scene,
+        raw: crate::echo::RawEcho { grid, data },
+        digests,
+    })
+}
+
+/// `raw.json` of `dir`: its path, the scene it describes (checked against its derived
+/// sections) and the digests of the files beside it.
+pub fn read_raw_scene(
+    dir: &Path,
+) -> Result<(PathBuf, Scene, BTreeMap<String, String>), StageError> {
     let json_path = dir.join(p::RAW_JSON);
+
     let doc = p::read_json_object(&json_path)?;
     let err = |m: String| StageError::Input(ProductError::new(&json_path, m).to_string());
     let tree = match doc.get("scene") {
@@ -253,33 +304,7 @@ pub fn read_raw(dir: &Path) -> Result<RawInput, StageError> {
         }
     }
     let digests = p::read_digests(&json_path, &doc)?;
-    let npy_path = dir.join(p::RAW_NPY);
-    let (shape, data) =
-        npy::read_complex64(&npy_path).map_err(|m| ProductError::new(&npy_path, m))?;
-    let grid = scene.data_grid();
-    if shape != [grid.n_az, grid.n_rg] {
-        return Err(StageError::Input(
-            ProductError::new(
-                &npy_path,
-                format!(
-                    "has shape {shape:?}, but raw.json grid says [n_pulses, n_samples] = [{}, {}]: \
-                     the files are from different runs; simulate again",
-                    grid.n_az, grid.n_rg
-                ),
-            )
-            .to_string(),
-        ));
-    }
-    // After the shape, whose message is the more specific.
-    checks::verify_digest(dir, p::RAW_NPY, &digests, &json_path, true)?;
-    pipeline::finite::check_samples("its samples", &data, grid.n_rg, pipeline::RAW_AXES, &scene)
-        .map_err(|m| StageError::Input(ProductError::new(&npy_path, m).to_string()))?;
-    Ok(RawInput {
-        dir: dir.to_path_buf(),
-        scene,
-        raw: crate::echo::RawEcho { grid, data },
-        digests,
-    })
+    Ok((json_path, scene, digests))
 }
 
 /// Which track `focus` believes.
@@ -289,6 +314,8 @@ pub enum TrackSource {
     File(PathBuf),
     /// A strategy estimated from the directory's sensor logs (`truth` reads `truth.csv`).
     Estimate(Strategy),
+    /// The PVP track of a CPHD ([`cphd::read_raw_cphd`]), at the pulse times.
+    Cphd { path: PathBuf, track: Track },
 }
 
 /// What `focus` wrote.
@@ -324,6 +351,21 @@ pub fn track_at_pulses(path: &Path, pulse_t_s: &[f64]) -> Result<Track, StageErr
         .map_err(|e| StageError::Input(ProductError::new(path, e.to_string()).to_string()))
 }
 
+/// A track given whole (a file, a CPHD's PVPs), its image named `label` (`label/focuser`).
+fn given_track(track: Track, label: &str, focuser: Focuser) -> (String, EstimatedTrack, Focuser) {
+    let name = match focuser {
+        Focuser::RangeDoppler => label.to_string(),
+        other => format!("{label}/{}", other.name()),
+    };
+    let estimate = EstimatedTrack {
+        strategy: label.into(),
+        track,
+        fit: None,
+        sigma_m: None,
+    };
+    (name, estimate, focuser)
+}
+
 /// Focuses `input` along `source` with `focuser` (the scene's when `None`).
 pub fn focus(
     input: &RawInput,
@@ -337,19 +379,13 @@ pub fn focus(
         TrackSource::File(path) => {
             let track = track_at_pulses(path, &pulse_t_s)?;
             checks::check_track_bounds(path, &track, scene)?;
-            let focuser = focuser.unwrap_or(scene.processing.focuser);
-            let name = match focuser {
-                Focuser::RangeDoppler => "track".to_string(),
-                other => format!("track/{}", other.name()),
-            };
-            let estimate = EstimatedTrack {
-                strategy: "track".into(),
-                track,
-                fit: None,
-                sigma_m: None,
-            };
-            (name, estimate, focuser)
+            given_track(track, "track", focuser.unwrap_or(scene.processing.focuser))
         }
+        TrackSource::Cphd { track, .. } => given_track(
+            track.clone(),
+            "cphd",
+            focuser.unwrap_or(scene.processing.focuser),
+        ),
         TrackSource::Estimate(spec) => {
             if spec.autofocus != Autofocus::None {
                 return Err(StageError::Input(format!(

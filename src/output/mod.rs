@@ -17,6 +17,7 @@
 //! ([`write_atomic`]), so an interrupted run never leaves a truncated file that looks complete.
 
 pub mod autofocus_table;
+pub mod cphd;
 pub mod digest;
 pub mod extended_figure;
 pub mod figures;
@@ -33,6 +34,7 @@ pub mod run_files;
 pub mod sicd;
 pub mod staging;
 pub mod sweepplot;
+pub mod xml_write;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

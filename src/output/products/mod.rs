@@ -350,6 +350,8 @@ fn csv_has_column(path: &Path, column: &str) -> bool {
 
 pub const RAW_NPY: &str = "raw.npy";
 pub const RAW_JSON: &str = "raw.json";
+/// The phase history as a CPHD 1.0.1 (`simulate --format cphd`).
+pub const RAW_CPHD: &str = "raw.cphd";
 pub const TRUTH_CSV: &str = "truth.csv";
 pub const IMU_CSV: &str = "imu.csv";
 pub const GEOSTAR_CSV: &str = "geostar.csv";

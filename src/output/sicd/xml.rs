@@ -23,81 +23,15 @@
 use super::SicdProduct;
 use super::geometry::SicdGeometry;
 use crate::numerics::window::Window;
+use crate::output::xml_write::Xml;
 use crate::scene::{C_MPS, Focuser};
 use nalgebra::Vector3;
-use std::fmt::Write;
 
 /// The SICD 1.3 namespace.
 pub const SICD_NS: &str = "urn:SICD:1.3.0";
 
 /// Samples of `WgtFunct` across the band.
 const WGT_SAMPLES: usize = 257;
-
-struct Xml {
-    text: String,
-    depth: usize,
-}
-
-impl Xml {
-    fn open(&mut self, tag: &str, attrs: &str) {
-        let pad = "  ".repeat(self.depth);
-        let _ = writeln!(self.text, "{pad}<{tag}{attrs}>");
-        self.depth += 1;
-    }
-    fn close(&mut self, tag: &str) {
-        self.depth -= 1;
-        let pad = "  ".repeat(self.depth);
-        let _ = writeln!(self.text, "{pad}</{tag}>");
-    }
-    fn leaf(&mut self, tag: &str, value: impl std::fmt::Display) {
-        self.leaf_attr(tag, "", value);
-    }
-    fn leaf_attr(&mut self, tag: &str, attrs: &str, value: impl std::fmt::Display) {
-        let pad = "  ".repeat(self.depth);
-        let v = escape(&value.to_string());
-        let _ = writeln!(self.text, "{pad}<{tag}{attrs}>{v}</{tag}>");
-    }
-    fn xyz(&mut self, tag: &str, v: &Vector3<f64>) {
-        self.open(tag, "");
-        self.leaf("X", v.x);
-        self.leaf("Y", v.y);
-        self.leaf("Z", v.z);
-        self.close(tag);
-    }
-    fn poly1(&mut self, tag: &str, coefs: &[f64]) {
-        self.open(tag, &format!(" order1=\"{}\"", coefs.len() - 1));
-        for (i, c) in coefs.iter().enumerate() {
-            self.leaf_attr("Coef", &format!(" exponent1=\"{i}\""), c);
-        }
-        self.close(tag);
-    }
-    /// `coefs[i][j]` multiplies `x^i y^j`.
-    fn poly2(&mut self, tag: &str, coefs: &[&[f64]]) {
-        let o2 = coefs.iter().map(|r| r.len()).max().unwrap_or(1) - 1;
-        self.open(
-            tag,
-            &format!(" order1=\"{}\" order2=\"{o2}\"", coefs.len() - 1),
-        );
-        for (i, row) in coefs.iter().enumerate() {
-            for (j, c) in row.iter().enumerate() {
-                let a = format!(" exponent1=\"{i}\" exponent2=\"{j}\"");
-                self.leaf_attr("Coef", &a, c);
-            }
-        }
-        self.close(tag);
-    }
-    fn param(&mut self, name: &str, value: impl std::fmt::Display) {
-        self.leaf_attr("Parameter", &format!(" name=\"{}\"", escape(name)), value);
-    }
-}
-
-/// XML character escaping for text and attribute values.
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
 
 fn window_name(w: &Window) -> &'static str {
     match w {
@@ -172,10 +106,7 @@ pub fn sicd_xml(p: &SicdProduct) -> String {
     let g: &SicdGeometry = &p.geometry;
     let sc = p.scene;
     let r = &sc.radar;
-    let mut x = Xml {
-        text: String::new(),
-        depth: 0,
-    };
+    let mut x = Xml::default();
     x.open("SICD", &format!(" xmlns=\"{SICD_NS}\""));
 
     x.open("CollectionInfo", "");
