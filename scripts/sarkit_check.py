@@ -1,6 +1,9 @@
 """sarkit reads sarmoco's files: the checks of scripts/sarkit-check (README, "SICD and CPHD").
 
 Usage (inside the venv that scripts/sarkit-check makes):
+  python sarkit_check.py cphd RAW_DIR TRACK.csv   # simulate --format cphd's raw.cphd
+  python sarkit_check.py backproject RAW_DIR   # a numpy backprojection of raw.cphd alone
+  python sarkit_check.py wiggle TRUTH.csv OUT.csv   # a perturbed track for simulate --track
   python sarkit_check.py sicd RAW_DIR IMG_DIR   # focus --format sicd's slc.nitf against slc.npy
   python sarkit_check.py write-sicd IMG_DIR OUT.nitf   # sarkit writes slc.npy as a SICD
   python sarkit_check.py same-scores NPY_REPORT SICD_REPORT   # score's two paths agree
@@ -13,9 +16,13 @@ import math
 import sys
 
 import numpy as np
+import sarkit.cphd as skcphd
 import sarkit.sicd as sksicd
 import sarkit.wgs84
+from sarkit.verification._cphd_consistency import CphdConsistency
 from sarkit.verification._sicd_consistency import SicdConsistency
+
+C = 299792458.0
 
 FAILED = []
 
@@ -47,10 +54,10 @@ def to_ecef(origin, axes, local):
     return origin + np.asarray(local) @ axes
 
 
-def consistency_errors(path):
+def consistency_errors(path, kind=SicdConsistency, **kw):
     with open(path, "rb") as f:
-        con = SicdConsistency.from_file(f)
-    con.check()
+        con = kind.from_file(f, **kw)
+        con.check()
     errors, warnings = [], []
     for name, result in con.failures().items():
         for d in result["details"]:
@@ -152,11 +159,186 @@ def same_scores(npy_report, sicd_report):
           f"difference {worst:.3e} (bound 1e-6)")
 
 
+def read_track(path):
+    rows = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return rows[:, 0], rows[:, 1:4]
+
+
+def read_cphd(path):
+    with open(path, "rb") as f, skcphd.Reader(f) as r:
+        ch = r.metadata.xmltree.findtext("{*}Data/{*}Channel/{*}Identifier")
+        signal, pvp = r.read_channel(ch)
+        return r.metadata.xmltree, signal.astype(np.complex64), pvp
+
+
+def cphd_reference(raw_dir, pvp):
+    """raw.npy after the transform of README "CPHD" (src/output/cphd/signal.rs), in f64:
+    FFT of each pulse, divided by the FFT of the chirp replica, times
+    exp(+j2pi((f0 + f) TOA_SRP - f tau0)), the in-band bins |f| <= B/2 in increasing f."""
+    meta = json.load(open(f"{raw_dir}/raw.json"))
+    g, rd = meta["grid"], meta["radar"]
+    n, fs, tau0 = g["n_samples"], g["sample_rate_hz"], g["fast_time_start_s"]
+    f0, bw, tp, kr = rd["carrier_hz"], rd["bandwidth_hz"], rd["pulse_len_s"], rd["chirp_rate_hz_per_s"]
+    reach = int(math.floor(0.5 * tp * fs))
+    replica = np.zeros(n, complex)
+    for i in range(-reach, reach + 1):
+        tau = i / fs
+        if abs(tau) <= 0.5 * tp:
+            replica[i % n] += np.exp(1j * math.pi * kr * tau * tau)
+    spec = np.fft.fft(replica)
+    df = fs / n
+    q = np.arange(math.ceil(-0.5 * bw / df), math.floor(0.5 * bw / df) + 1)
+    m = q % n
+    f = q * df
+    toa = (np.linalg.norm(pvp["TxPos"] - pvp["SRPPos"], axis=-1)
+           + np.linalg.norm(pvp["RcvPos"] - pvp["SRPPos"], axis=-1)) / C
+    raw = np.load(f"{raw_dir}/raw.npy").astype(np.complex128)
+    x = np.fft.fft(raw, axis=1)[:, m] / spec[m]
+    cycles = (f0 + f)[None, :] * toa[:, None] - f[None, :] * tau0
+    return x * np.exp(2j * np.pi * cycles), f0 + f
+
+
+def check_cphd(raw_dir, track_csv):
+    path = f"{raw_dir}/raw.cphd"
+    errors, warnings, n = consistency_errors(path, CphdConsistency, thorough=True)
+    for e in errors + warnings:
+        print("   ", e)
+    check(not errors, f"{path}: sarkit's CPHD consistency checks (thorough): {n} run, "
+          f"{len(errors)} errors, {len(warnings)} warnings (bound: 0 errors)")
+    xmltree, signal, pvp = read_cphd(path)
+    ref, fx = cphd_reference(raw_dir, pvp)
+    check(signal.shape == ref.shape, f"signal {signal.shape}, raw.npy's in-band spectrum {ref.shape}")
+    # Float32 rounding: each component within 2^-24 of its own size; the two f64 paths
+    # (rustfft, pocketfft) differ by ~1e-15 of a row's rms, covered by 1e-12.
+    rms = np.sqrt(np.mean(np.abs(ref) ** 2, axis=1, keepdims=True))
+    bound = 2.0**-24 * np.abs(ref) + 1e-12 * rms + 1e-300  # pulses that see no target: 0
+    ratio = float(np.max(np.abs(signal - ref) / bound))
+    zero_rows = int(np.count_nonzero(rms == 0))
+    check(ratio <= 1.0, f"signal vs raw.npy after the documented transform: worst |diff| is "
+          f"{ratio:.3f} of float32 rounding (2^-24 |s| + 1e-12 rms; bound 1; "
+          f"{zero_rows} vectors see no target and are 0 in both)")
+    sc0, scss = pvp["SC0"], pvp["SCSS"]
+    dfx = float(np.max(np.abs(sc0[:, None] + np.arange(signal.shape[1])[None, :] * scss[:, None] - fx)))
+    check(dfx <= 1e-3, f"SC0 + i SCSS are the FFT bins' frequencies to {dfx:.2e} Hz (bound 1 mHz)")
+
+    raw = json.load(open(f"{raw_dir}/raw.json"))
+    origin, axes = local_frame(raw)
+    t, local = read_track(track_csv)
+    prf = raw["grid"]["prf_hz"]
+    k = np.arange(len(pvp))
+    dt = float(np.max(np.abs(pvp["TxTime"] - k / prf)))
+    check(dt <= 1e-12, f"TxTime = k / PRF to {dt:.1e} s (bound 1e-12 s)")
+    want = to_ecef(origin, axes, local)
+    check(len(want) == len(pvp), f"{track_csv}: {len(want)} rows for {len(pvp)} vectors")
+    d_pos = float(np.max(np.linalg.norm(pvp["TxPos"] - want, axis=-1)))
+    check(d_pos <= 1e-6, f"TxPos is {track_csv} in ECF to {d_pos:.2e} m (sarkit's WGS-84; bound 1e-6 m)")
+    same = np.array_equal(pvp["RcvPos"], pvp["TxPos"]) and np.array_equal(pvp["RcvVel"], pvp["TxVel"])
+    check(same, "RcvPos = TxPos and RcvVel = TxVel (stop-and-go)")
+    vel = np.gradient(local, t, axis=0, edge_order=1) @ axes
+    d_vel = float(np.max(np.linalg.norm(pvp["TxVel"] - vel, axis=-1)))
+    check(d_vel <= 1e-6, f"TxVel is the track's central difference to {d_vel:.2e} m/s (bound 1e-6)")
+    plat, swath = raw["platform"], raw["swath"]
+    y_ref = math.sqrt(swath["reference_range_m"] ** 2 - plat["altitude_m"] ** 2)
+    srp = np.stack([plat["speed_mps"] * pvp["TxTime"], np.full(len(pvp), y_ref), np.zeros(len(pvp))], 1)
+    d_srp = float(np.max(np.linalg.norm(pvp["SRPPos"] - to_ecef(origin, axes, srp), axis=-1)))
+    check(d_srp <= 1e-6, f"SRPPos is (v t, y_ref, 0) in ECF to {d_srp:.2e} m (bound 1e-6 m)")
+    toa = np.linalg.norm(pvp["TxPos"] - pvp["SRPPos"], axis=-1) * 2 / C
+    d_rcv = float(np.max(np.abs(pvp["RcvTime"] - pvp["TxTime"] - toa)))
+    check(d_rcv <= 1e-12, f"RcvTime - TxTime is the SRP's two-way delay to {d_rcv:.1e} s (bound 1e-12)")
+
+
+def backproject(raw_dir):
+    """A processor other than sarmoco: time-domain backprojection of raw.cphd's FX vectors,
+    from the PVPs and the signal alone, on a fine grid in the CPHD's reference plane (uIAX,
+    uIAY) around each target of targets.json. The peak must be within one resolution cell
+    (c/2B in slant range, v/B_a along track) of the target's true position."""
+    xmltree, signal, pvp = read_cphd(f"{raw_dir}/raw.cphd")
+    xml = skcphd.XmlHelper(xmltree)
+    sgn = xml.load("{*}Global/{*}SGN")
+    uiax = xml.load("{*}SceneCoordinates/{*}ReferenceSurface/{*}Planar/{*}uIAX")
+    uiay = xml.load("{*}SceneCoordinates/{*}ReferenceSurface/{*}Planar/{*}uIAY")
+    raw = json.load(open(f"{raw_dir}/raw.json"))
+    origin, axes = local_frame(raw)
+    rd, plat = raw["radar"], raw["platform"]
+    lam, la = rd["wavelength_m"], rd["antenna_length_m"]
+    cell_r = C / (2 * rd["bandwidth_hz"])
+    cell_a = plat["speed_mps"] / raw["processing"]["azimuth_band_hz"]
+    n_s = signal.shape[1]
+    up = 16
+    n_up = up * n_s
+    i_c = n_s // 2
+    # Baseband profiles h_v(Δ) = Σ_i s_i exp(j2π (i − i_c) SCSS Δ) at Δ = n / (n_up SCSS).
+    padded = np.zeros((len(pvp), n_up), complex)
+    padded[:, (np.arange(n_s) - i_c) % n_up] = signal
+    profiles = np.fft.ifft(padded, axis=1) * n_up
+    toa_srp = (np.linalg.norm(pvp["TxPos"] - pvp["SRPPos"], axis=-1)
+               + np.linalg.norm(pvp["RcvPos"] - pvp["SRPPos"], axis=-1)) / C
+    arp = 0.5 * (pvp["TxPos"] + pvp["RcvPos"])
+    vhat = pvp["TxVel"] / np.linalg.norm(pvp["TxVel"], axis=-1, keepdims=True)
+    fc = pvp["SC0"] + i_c * pvp["SCSS"]
+    grid_a = np.arange(-1.5, 1.5 + 1e-9, 0.05)
+    grid_c = np.arange(-2.0, 2.0 + 1e-9, 0.05)
+    for t in json.load(open(f"{raw_dir}/targets.json"))["targets"]:
+        p_t = to_ecef(origin, axes, t["position_m"])
+        los = p_t - arp
+        rng = np.linalg.norm(los, axis=-1)
+        # The vectors whose main lobe (|sin φ| <= λ/La, MODEL.md §3) sees the target.
+        seen = np.abs(np.einsum("ij,ij->i", los, vhat) / rng) <= lam / la
+        a, c = np.meshgrid(grid_a, grid_c, indexing="ij")
+        pix = p_t + a[..., None] * uiax + c[..., None] * uiay
+        img = np.zeros(a.shape, complex)
+        for v in np.flatnonzero(seen):
+            delta = (np.linalg.norm(pix - pvp["TxPos"][v], axis=-1)
+                     + np.linalg.norm(pix - pvp["RcvPos"][v], axis=-1)) / C - toa_srp[v]
+            pos = (delta * n_up * pvp["SCSS"][v]) % n_up
+            i0 = np.floor(pos).astype(int)
+            w = pos - i0
+            h = profiles[v, i0] * (1 - w) + profiles[v, (i0 + 1) % n_up] * w
+            # The signal's phase is SGN 2π fx ΔTOA: backprojection multiplies by its conjugate.
+            img += h * np.exp(-sgn * 2j * np.pi * fc[v] * delta)
+        mag = np.abs(img)
+        ia, ic = np.unravel_index(np.argmax(mag), img.shape)
+        inside = 0 < ia < len(grid_a) - 1 and 0 < ic < len(grid_c) - 1
+        # The peak between grid points: a parabola through the three around it, per axis.
+        def vertex(m0, m1, m2):
+            den = m0 - 2 * m1 + m2
+            return 0.5 * (m0 - m2) / den if den != 0 else 0.0
+        fa = vertex(*mag[ia - 1:ia + 2, ic]) if inside else 0.0
+        fc_ = vertex(*mag[ia, ic - 1:ic + 2]) if inside else 0.0
+        step_a, step_c = grid_a[1] - grid_a[0], grid_c[1] - grid_c[0]
+        peak = p_t + (grid_a[ia] + fa * step_a) * uiax + (grid_c[ic] + fc_ * step_c) * uiay
+        k_ca = np.argmin(np.abs(np.einsum("ij,ij->i", los, vhat)))
+        d_az = float(np.dot(peak - p_t, vhat[k_ca]))
+        d_rg = float(np.linalg.norm(peak - arp[k_ca]) - rng[k_ca])
+        check(inside and abs(d_az) <= cell_a and abs(d_rg) <= cell_r,
+              f"backprojected {t['name']} ({np.count_nonzero(seen)} vectors): peak "
+              f"{d_az:+.4f} m along track, {d_rg:+.4f} m in slant range from targets.json "
+              f"(bounds {cell_a:.3f} m, {cell_r:.3f} m)")
+
+
+def wiggle(truth_csv, out_csv):
+    """A track that is not the truth, for simulate --track: 0.4 m of cross-track sinusoid."""
+    t, p = read_track(truth_csv)
+    p = p.copy()
+    p[:, 1] += 0.4 * np.sin(2 * np.pi * 0.3 * t)
+    with open(out_csv, "w") as f:
+        f.write("t_s,x_m,y_m,z_m\n")
+        for ti, (x, y, z) in zip(t, p):
+            f.write(f"{ti!r},{x!r},{y!r},{z!r}\n")
+    print(f"ok      wrote {out_csv}")
+
+
 def main(argv):
     if len(argv) == 3 and argv[0] == "sicd":
         check_sicd(argv[1], argv[2])
     elif len(argv) == 3 and argv[0] == "write-sicd":
         write_sicd(argv[1], argv[2])
+    elif len(argv) == 3 and argv[0] == "cphd":
+        check_cphd(argv[1], argv[2])
+    elif len(argv) == 2 and argv[0] == "backproject":
+        backproject(argv[1])
+    elif len(argv) == 3 and argv[0] == "wiggle":
+        wiggle(argv[1], argv[2])
     elif len(argv) == 3 and argv[0] == "same-scores":
         same_scores(argv[1], argv[2])
     else:

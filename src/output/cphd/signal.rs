@@ -218,9 +218,9 @@ mod tests {
     use super::*;
     use crate::scene::C_MPS;
 
+    /// The ideal scene: only its radar and fast-time grid are used.
     fn small() -> crate::scene::Scene {
-        let set = ["platform.duration_s=0.05".to_string()];
-        crate::scene::load("ideal", &set).expect("built in")
+        crate::scene::load("ideal", &[]).expect("built in")
     }
 
     /// One point echo at delay `τd`, as MODEL.md §3 writes it (unit amplitude).
@@ -269,9 +269,19 @@ mod tests {
         let scene = small();
         let g = scene.data_grid();
         let comp = Compensation::new(&scene.radar, &g);
-        // On a sample: the division by the replica's spectrum is then exact.
+        // On sample 700: the echo is the replica's samples delayed by 700, so that the
+        // division by the replica's spectrum is exact (at a fractional delay the chirp's end
+        // samples differ). The carrier phase is MODEL.md §3's.
         let tau_d = g.fast_time_start_s + 700.0 / g.sample_rate_hz;
-        let raw = point_echo(&scene, tau_d);
+        let r = &scene.radar;
+        let half = (0.5 * r.pulse_len_s * g.sample_rate_hz).floor() as i64;
+        let carrier = Complex64::from_polar(1.0, -2.0 * PI * r.carrier_hz * tau_d);
+        let mut raw = vec![Complex32::new(0.0, 0.0); g.n_rg];
+        for i in -half..=half {
+            let tau = i as f64 / g.sample_rate_hz;
+            let z = Complex64::from_polar(1.0, PI * r.chirp_rate_hz_per_s() * tau * tau) * carrier;
+            raw[(700 + i) as usize] = Complex32::new(z.re as f32, z.im as f32);
+        }
         let toa_srp = tau_d - 3.0e-7;
         let mut s = vec![Complex32::new(0.0, 0.0); comp.fx.n_samples];
         comp.compensate_row(&raw, toa_srp, &mut s);
