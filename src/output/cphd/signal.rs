@@ -32,7 +32,7 @@
 //! - **Precision:** the FFT and every phase in f64, rounded to `Complex<f32>` (CF8) once at the
 //!   end, so a reader that repeats the transform in f64 agrees to float32 rounding.
 //!
-//! [`uncompensate_row`] inverts the transform (zero outside the band) for `focus --cphd`; the
+//! [`Compensation::uncompensate_row`] inverts the transform (zero outside the band) for `focus --cphd`; the
 //! band-limited echo it returns focuses as `raw.npy` does, because range compression keeps the
 //! same band. [`compensate_row_direct`] is the slow exact reference: the DFT summed per kept bin.
 //!
