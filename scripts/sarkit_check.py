@@ -4,6 +4,8 @@ Usage (inside the venv that scripts/sarkit-check makes):
   python sarkit_check.py cphd RAW_DIR TRACK.csv   # simulate --format cphd's raw.cphd
   python sarkit_check.py backproject RAW_DIR   # a numpy backprojection of raw.cphd alone
   python sarkit_check.py wiggle TRUTH.csv OUT.csv   # a perturbed track for simulate --track
+  python sarkit_check.py write-cphd IN.cphd OUT.cphd   # sarkit writes raw.cphd again
+  python sarkit_check.py same-slc A.npy B.npy   # two images are the same bits
   python sarkit_check.py sicd RAW_DIR IMG_DIR   # focus --format sicd's slc.nitf against slc.npy
   python sarkit_check.py write-sicd IMG_DIR OUT.nitf   # sarkit writes slc.npy as a SICD
   python sarkit_check.py same-scores NPY_REPORT SICD_REPORT   # score's two paths agree
@@ -324,8 +326,27 @@ def wiggle(truth_csv, out_csv):
     with open(out_csv, "w") as f:
         f.write("t_s,x_m,y_m,z_m\n")
         for ti, (x, y, z) in zip(t, p):
-            f.write(f"{ti!r},{x!r},{y!r},{z!r}\n")
+            f.write(f"{float(ti)!r},{float(x)!r},{float(y)!r},{float(z)!r}\n")
     print(f"ok      wrote {out_csv}")
+
+
+def write_cphd(src, out):
+    """sarkit's own writer: the metadata, PVPs and signal of sarmoco's raw.cphd."""
+    with open(src, "rb") as f, skcphd.Reader(f) as r:
+        xmltree = r.metadata.xmltree
+        ch = xmltree.findtext("{*}Data/{*}Channel/{*}Identifier")
+        signal, pvp = r.read_channel(ch)
+    meta = skcphd.Metadata(xmltree=xmltree)
+    with open(out, "wb") as f, skcphd.Writer(f, meta) as w:
+        w.write_signal(ch, signal.astype(np.complex64))
+        w.write_pvp(ch, pvp)
+    print(f"ok      sarkit wrote {out} from {src}")
+
+
+def same_slc(a, b):
+    x, y = np.load(a), np.load(b)
+    same = x.shape == y.shape and np.array_equal(x.view(np.uint64), y.view(np.uint64))
+    check(same, f"{a} and {b} are the same {x.shape} image bit for bit")
 
 
 def main(argv):
@@ -339,6 +360,10 @@ def main(argv):
         backproject(argv[1])
     elif len(argv) == 3 and argv[0] == "wiggle":
         wiggle(argv[1], argv[2])
+    elif len(argv) == 3 and argv[0] == "write-cphd":
+        write_cphd(argv[1], argv[2])
+    elif len(argv) == 3 and argv[0] == "same-slc":
+        same_slc(argv[1], argv[2])
     elif len(argv) == 3 and argv[0] == "same-scores":
         same_scores(argv[1], argv[2])
     else:
