@@ -62,6 +62,17 @@ impl Xml {
         }
         self.close(tag);
     }
+    /// The collection's identity, common to SICD's `CollectionInfo` and CPHD's
+    /// `CollectionID`: collector, core name, a monostatic stripmap, unclassified.
+    pub fn collection_identity(&mut self, core_name: &str) {
+        self.leaf("CollectorName", "sarmoco");
+        self.leaf("CoreName", core_name);
+        self.leaf("CollectType", "MONOSTATIC");
+        self.open("RadarMode", "");
+        self.leaf("ModeType", "STRIPMAP");
+        self.close("RadarMode");
+        self.leaf("Classification", "UNCLASSIFIED");
+    }
     pub fn param(&mut self, name: &str, value: impl std::fmt::Display) {
         self.leaf_attr("Parameter", &format!(" name=\"{}\"", escape(name)), value);
     }

@@ -208,13 +208,7 @@ pub fn cphd_xml(l: &Layout) -> String {
     x.open("CPHD", &format!(" xmlns=\"{CPHD_NS}\""));
 
     x.open("CollectionID", "");
-    x.leaf("CollectorName", "sarmoco");
-    x.leaf("CoreName", format!("{}_{}", sc.name, l.track_name));
-    x.leaf("CollectType", "MONOSTATIC");
-    x.open("RadarMode", "");
-    x.leaf("ModeType", "STRIPMAP");
-    x.close("RadarMode");
-    x.leaf("Classification", "UNCLASSIFIED");
+    x.collection_identity(&format!("{}_{}", sc.name, l.track_name));
     x.leaf("ReleaseInfo", "UNRESTRICTED");
     x.param("sarmoco_version", env!("CARGO_PKG_VERSION"));
     x.param("sarmoco_track", l.track_name);

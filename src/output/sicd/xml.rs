@@ -110,13 +110,7 @@ pub fn sicd_xml(p: &SicdProduct) -> String {
     x.open("SICD", &format!(" xmlns=\"{SICD_NS}\""));
 
     x.open("CollectionInfo", "");
-    x.leaf("CollectorName", "sarmoco");
-    x.leaf("CoreName", format!("{}_{}", sc.name, p.strategy));
-    x.leaf("CollectType", "MONOSTATIC");
-    x.open("RadarMode", "");
-    x.leaf("ModeType", "STRIPMAP");
-    x.close("RadarMode");
-    x.leaf("Classification", "UNCLASSIFIED");
+    x.collection_identity(&format!("{}_{}", sc.name, p.strategy));
     x.close("CollectionInfo");
 
     x.open("ImageCreation", "");
