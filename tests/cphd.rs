@@ -323,3 +323,65 @@ fn bad_cphds_are_refused_naming_the_file_and_the_field() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A CPHD of eight pulses of the ideal scene's grid, written through the library.
+fn tiny_cphd(path: &Path) {
+    let scene = sarmoco::scene::load("ideal", &[]).unwrap();
+    let mut grid = scene.data_grid();
+    grid.n_az = 8;
+    let data = (0..grid.n_az * grid.n_rg)
+        .map(|i| num_complex::Complex32::new((i % 7) as f32, (i % 5) as f32))
+        .collect();
+    let raw = sarmoco::echo::RawEcho { grid, data };
+    let t_s: Vec<f64> = (0..8).map(|k| k as f64 / grid.prf_hz).collect();
+    let v = scene.platform.speed_mps;
+    let h = scene.platform.altitude_m;
+    let track = sarmoco::trajectory::Track {
+        position_m: t_s.iter().map(|t| [v * t, 0.0, h]).collect(),
+        t_s,
+    };
+    cphd::write_cphd(path, &scene, &raw, &track, "truth").unwrap();
+}
+
+#[test]
+fn mutated_cphds_are_refused_or_read_never_a_panic() {
+    use rand::{Rng, SeedableRng};
+    let dir = temp_dir("cphd-mutated");
+    let good = dir.join("good.cphd");
+    tiny_cphd(&good);
+    let bytes = std::fs::read(&good).unwrap();
+    let data = read_cphd(&good).expect("the unmutated file reads");
+    assert_eq!((data.num_vectors, data.vectors.len()), (8, 8));
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
+    let path = dir.join("m.cphd");
+    let mut refused = 0;
+    let rounds = 400;
+    for _ in 0..rounds {
+        let mut b = bytes.clone();
+        match rng.random_range(0..3) {
+            0 => b.truncate(rng.random_range(0..b.len())),
+            // The header and the XML, where the sizes, offsets and formats are.
+            1 => {
+                let reach = 12_000.min(b.len());
+                for _ in 0..rng.random_range(1..6) {
+                    let i = rng.random_range(0..reach);
+                    b[i] = rng.random();
+                }
+            }
+            _ => {
+                let i = rng.random_range(0..320.min(b.len()));
+                b[i] = b"0123456789"[rng.random_range(0..10)];
+            }
+        }
+        std::fs::write(&path, &b).unwrap();
+        if read_cphd(&path).is_err() {
+            refused += 1;
+        }
+    }
+    // Most mutations break something the reader checks; none may panic (this test would).
+    assert!(
+        refused > rounds / 4,
+        "only {refused} of {rounds} mutated files refused"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

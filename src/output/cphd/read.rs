@@ -249,16 +249,18 @@ pub fn read_cphd(path: &Path) -> Result<CphdData, ProductError> {
                 format!("has Size {size} and Format {have}: CPHD requires {words} and {format}"),
             ));
         }
-        if (off + words) as u64 * 8 > nb_pvp {
+        if (off as u64).saturating_add(words as u64).saturating_mul(8) > nb_pvp {
             return Err(err(
                 path,
                 &format!("{field}/Offset"),
                 format!("{off} runs past Data/NumBytesPVP = {nb_pvp}"),
             ));
         }
-        offsets.insert(name, off * 8);
+        offsets.insert(name, off * 8); // below NumBytesPVP: no overflow
     }
-    if pvp_off + n_v as u64 * nb_pvp > pvp_len {
+    // Saturating: a crafted count must not wrap into a small size.
+    let pvp_bytes = (n_v as u64).saturating_mul(nb_pvp);
+    if pvp_off.saturating_add(pvp_bytes) > pvp_len {
         return Err(err(
             path,
             "PVP_BLOCK_SIZE",
@@ -267,21 +269,15 @@ pub fn read_cphd(path: &Path) -> Result<CphdData, ProductError> {
             ),
         ));
     }
-    let sig_bytes = n_v as u64 * n_s as u64 * 8;
-    if sig_off + sig_bytes > sig_len {
+    let sig_bytes = (n_v as u64).saturating_mul(n_s as u64).saturating_mul(8);
+    if sig_off.saturating_add(sig_bytes) > sig_len {
         return Err(err(
             path,
             "SIGNAL_BLOCK_SIZE",
             format!("{sig_len} bytes cannot hold {n_v} x {n_s} CF8 samples at offset {sig_off}"),
         ));
     }
-    let raw_pvp = read_at(
-        path,
-        &mut file,
-        pvp_at + pvp_off,
-        n_v as u64 * nb_pvp,
-        "PVP block",
-    )?;
+    let raw_pvp = read_at(path, &mut file, pvp_at + pvp_off, pvp_bytes, "PVP block")?;
     let f8 = |v: &[u8], at: usize| f64::from_be_bytes(v[at..at + 8].try_into().expect("8 bytes"));
     let xyz = |v: &[u8], at: usize| Vector3::new(f8(v, at), f8(v, at + 8), f8(v, at + 16));
     let vectors = raw_pvp
@@ -295,16 +291,23 @@ pub fn read_cphd(path: &Path) -> Result<CphdData, ProductError> {
             scss_hz: f8(v, offsets["SCSS"]),
         })
         .collect();
-    let raw_sig = read_at(path, &mut file, sig_at + sig_off, sig_bytes, "signal block")?;
-    let signal = raw_sig
-        .chunks_exact(8)
-        .map(|s| {
+    // The signal decoded vector by vector: no second copy of the block in memory.
+    let mut signal = Vec::with_capacity(n_v * n_s);
+    file.seek(SeekFrom::Start(sig_at + sig_off))
+        .map_err(|e| err(path, "signal block", format!("cannot seek: {e}")))?;
+    let mut reader = std::io::BufReader::new(&mut file);
+    let mut vector = vec![0u8; n_s * 8];
+    for k in 0..n_v {
+        reader
+            .read_exact(&mut vector)
+            .map_err(|e| err(path, "signal block", format!("cannot read vector {k}: {e}")))?;
+        signal.extend(vector.chunks_exact(8).map(|s| {
             Complex32::new(
-                f32::from_be_bytes(s[0..4].try_into().expect("4 bytes")),
-                f32::from_be_bytes(s[4..8].try_into().expect("4 bytes")),
+                f32::from_be_bytes([s[0], s[1], s[2], s[3]]),
+                f32::from_be_bytes([s[4], s[5], s[6], s[7]]),
             )
-        })
-        .collect();
+        }));
+    }
     let track_name = root.child("CollectionID").and_then(|c| {
         c.children
             .iter()
