@@ -29,10 +29,11 @@ pub enum Command {
     /// with --seeds N, each strategy's RMS navigation error over N seeds.
     Nav(NavArgs),
     /// Stage 1 of run: simulate the scene into raw.npy, raw.json, truth.csv, the sensor logs
-    /// (imu.csv, geostar.csv, altimeter.csv) and targets.json.
+    /// (imu.csv, geostar.csv, altimeter.csv) and targets.json; with --format cphd also
+    /// raw.cphd, the phase history as a CPHD 1.0.1.
     Simulate(SimulateArgs),
-    /// Stage 2: focus RAW_DIR along one track (--track FILE or --estimate STRATEGY) into
-    /// slc.npy, slc.json and track.csv.
+    /// Stage 2: focus RAW_DIR along one track (--track FILE or --estimate STRATEGY), or a
+    /// CPHD along its PVPs (--cphd FILE), into slc.npy, slc.json and track.csv.
     Focus(FocusArgs),
     /// Stage 3: score SLC_DIR/slc.npy (any complex64 .npy with an slc.json) against
     /// targets.json into report.json.
