@@ -139,6 +139,9 @@ fn the_memory_estimate_follows_the_peak_rss_measured_now() {
     for (scene_name, strategies, low, high) in [
         ("paper", None, 0.95, 1.05),
         ("bench", Some("truth"), 0.95, 1.05),
+        // Each autofocus method's slow-time image (issue 25: +md and +me were not counted).
+        ("paper", Some("truth+md"), 0.95, 1.05),
+        ("paper", Some("truth+me"), 0.95, 1.05),
     ] {
         let s = scene::load(scene_name, &[]).unwrap();
         let list: Vec<String> = match strategies {
@@ -160,10 +163,11 @@ fn the_memory_estimate_follows_the_peak_rss_measured_now() {
         let measured = peak_rss_bytes(&format!("rss-{scene_name}"), &args);
         let ratio = m.peak_bytes / measured;
         println!(
-            "{scene_name} ({} strategies, raw strip {:.0} × {:.0} = {:.1} MB): memory estimate \
+            "{scene_name} ({} strategies: {}, raw strip {:.0} × {:.0} = {:.1} MB): memory estimate \
              {:.1} MB, measured peak RSS {:.1} MB ({:.0} kB); estimate / measured = {ratio:.3} \
              (bounds {low} to {high})",
             list.len(),
+            list.join(","),
             m.n_az,
             m.n_rg,
             m.raw_bytes / 1e6,

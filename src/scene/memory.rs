@@ -16,8 +16,8 @@
 //!   range-Doppler focus, backprojection's pilot image included, and kept to the end of the
 //!   run), `2 N · 8`, the image being formed, `M · 8`,
 //!   and the `S − 1` images and chips already kept, `(S − 1)(M · 8 + T · C · 4)`
-//!   (backprojection's own working space is bounded by `2 N + M` samples, autofocus adds
-//!   `M`);
+//!   (backprojection's own working space is bounded by `2 N + M` samples, any autofocus
+//!   method, `+pga`, `+md` or `+me`, adds `2 M`: its slow-time rows and corrected image);
 //! - **scoring:** the spectra, the workspace, every image and chip, and the buffers of the
 //!   chip being measured (`f64` complex, power and `f32` copy, `C · 28` bytes; the targets
 //!   are measured one after the other). The image-wide scores stream over the image and keep
@@ -94,10 +94,13 @@ pub fn estimate_run(scene: &Scene, strategies: &[String]) -> MemoryEstimate {
             Focuser::RangeDoppler | Focuser::ChirpScaling | Focuser::OmegaK => m,
             Focuser::Backprojection | Focuser::Ffbp => 2.0 * n + m,
         };
-        let autofocus = if spec.autofocus == Autofocus::Pga {
-            m
-        } else {
+        // PGA, map drift and minimum entropy all take the image to slow time and back
+        // (`focus::autofocus::slow_time`): the slow-time rows and the corrected image beside
+        // the focused one, two images more at their peak, measured alike (`tests/memory.rs`).
+        let autofocus = if spec.autofocus == Autofocus::None {
             0.0
+        } else {
+            2.0 * m
         };
         (focus + autofocus) * SAMPLE_BYTES
     };
