@@ -67,6 +67,7 @@ use super::frequency_domain::{RecurrentPhase, RecurrentState, RowScratch, Shared
 use super::range_compression::RangeSpectrum;
 use super::rcmc::SincInterpolator;
 use super::{ImageGrid, Slc};
+use crate::moco::aperture::{self, Sata};
 use crate::moco::{FirstOrder, MocoGeometry, SecondOrder};
 use crate::numerics::fft::{
     BLOCK_ROWS, FftPair, bin_frequency_hz, columns_into, rows_then_transpose, zeroed_touched,
@@ -127,10 +128,27 @@ pub fn focus_estimated(
     workspace: &mut FocusWorkspace,
     planner: &mut FftPlanner<f32>,
 ) -> Slc {
+    let (geometry, second, sata) = moco_steps(scene, estimate);
+    focus_core(
+        spectrum, scene, geometry, second, sata, None, workspace, planner,
+    )
+}
+
+/// The MoCo steps `processing.moco` asks for along `estimate`: first order, second order and
+/// SATA (`"sata"` runs both steps before it). A track equal to the nominal one needs none.
+fn moco_steps<'a>(
+    scene: &Scene,
+    estimate: Option<&'a MocoGeometry>,
+) -> (
+    Option<&'a MocoGeometry>,
+    Option<&'a MocoGeometry>,
+    Option<&'a MocoGeometry>,
+) {
     let order = scene.processing.moco;
     let geometry = estimate.filter(|g| order != MocoOrder::None && !g.is_nominal());
-    let second = geometry.filter(|_| order == MocoOrder::Second);
-    focus_core(spectrum, scene, geometry, second, None, workspace, planner)
+    let second = geometry.filter(|_| matches!(order, MocoOrder::Second | MocoOrder::Sata));
+    let sata = geometry.filter(|_| order == MocoOrder::Sata);
+    (geometry, second, sata)
 }
 
 /// [`focus_estimated`] with another frequency-domain algorithm's steps in place of the RDA's
@@ -144,25 +162,26 @@ pub(crate) fn focus_variant(
     workspace: &mut FocusWorkspace,
     planner: &mut FftPlanner<f32>,
 ) -> Slc {
-    let order = scene.processing.moco;
-    let geometry = estimate.filter(|g| order != MocoOrder::None && !g.is_nominal());
-    let second = geometry.filter(|_| order == MocoOrder::Second);
+    let (geometry, second, sata) = moco_steps(scene, estimate);
     focus_core(
         spectrum,
         scene,
         geometry,
         second,
+        sata,
         Some(variant),
         workspace,
         planner,
     )
 }
 
+#[allow(clippy::too_many_arguments)]
 fn focus_core(
     spectrum: &RangeSpectrum,
     scene: &Scene,
     first_order: Option<&MocoGeometry>,
     second_order: Option<&MocoGeometry>,
+    aperture: Option<&MocoGeometry>,
     variant: Option<&dyn Variant>,
     workspace: &mut FocusWorkspace,
     planner: &mut FftPlanner<f32>,
@@ -458,6 +477,18 @@ fn focus_core(
                 .collect(),
         )
     });
+    // SATA (`processing.moco = "sata"`, `moco::aperture`): after second-order MoCo, on each
+    // range bin's azimuth spectrum, on the flat reference surface (height 0).
+    let sata = aperture.map(|g| {
+        Sata::new(
+            g,
+            n_az,
+            scene.azimuth_band_hz(),
+            aperture::SUBAPERTURES,
+            0.0,
+            planner,
+        )
+    });
     let mut image = zeroed_touched(n_az * n_keep);
     rows_then_transpose(
         &buf[..n_keep * n_az],
@@ -471,9 +502,10 @@ fn focus_core(
                 vec![0.0f64; n_az],
                 Phasors::ones(n_az),
                 RecurrentState::new(if variant.is_some() { n_az } else { 0 }),
+                sata.as_ref().map(Sata::scratch),
             )
         },
-        |(scratch, phases, mf_now, state), i0, rows_in, block| {
+        |(scratch, phases, mf_now, state, sata_scratch), i0, rows_in, block| {
             let r_at = |i: usize| r_of(first + i);
             match &second {
                 Some(second) => {
@@ -490,6 +522,9 @@ fn focus_core(
                     for (di, row) in block.chunks_exact_mut(n_az).enumerate() {
                         second.apply_with(row, r_of(first + i0 + di), phases);
                         az.forward.process_with_scratch(row, scratch);
+                        if let (Some(sata), Some(s)) = (&sata, sata_scratch.as_mut()) {
+                            sata.apply(row, r_of(first + i0 + di), s);
+                        }
                     }
                 }
                 None => block.copy_from_slice(rows_in),

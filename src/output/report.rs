@@ -187,6 +187,7 @@ pub fn moco_name(m: MocoOrder) -> &'static str {
         MocoOrder::None => "none",
         MocoOrder::First => "first",
         MocoOrder::Second => "second",
+        MocoOrder::Sata => "sata",
     }
 }
 

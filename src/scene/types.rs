@@ -82,6 +82,9 @@ pub enum MocoOrder {
     None,
     First,
     Second,
+    /// Second order, then the aperture-dependent residual removed in subapertures (SATA,
+    /// `moco::aperture`), in the frequency-domain focusers.
+    Sata,
 }
 
 /// The range reference filter (see `focus::range_compression`).

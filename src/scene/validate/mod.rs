@@ -316,10 +316,11 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
             "none" => MocoOrder::None,
             "first" => MocoOrder::First,
             "second" => MocoOrder::Second,
+            "sata" => MocoOrder::Sata,
             other => {
                 return Err(SceneError::new(
                     "processing.moco",
-                    format!("'{other}' is not a MoCo order: use none, first or second"),
+                    format!("'{other}' is not a MoCo order: use none, first, second or sata"),
                 ));
             }
         },

@@ -22,6 +22,8 @@
 //! `dy sin θ · φ²/2` is left (MODEL.md §6); along-track errors enter only through `Δr`, they are
 //! not resampled out.
 
+pub mod aperture;
+
 use crate::numerics::phasor::{Phasors, rotate};
 use crate::scene::{C_MPS, Scene};
 use num_complex::Complex32;

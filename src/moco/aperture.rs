@@ -1,0 +1,481 @@
+//! # Aperture-dependent MoCo: SATA, subaperture correction after two-step MoCo
+//!
+//! Two-step MoCo ([`super::FirstOrder`], [`super::SecondOrder`]) corrects, for every range bin
+//! `r`, the line-of-sight error of the estimated track towards the point at **beam centre**
+//! (broadside) on the reference surface. A target is seen across the beam at squint angles
+//! `φ`; this module removes what the beam-centre correction leaves, as the subaperture
+//! topography- and aperture-dependent algorithm (SATA) of Prats, Reigber and Mallorqui (IEEE
+//! GRSL 2005) does, in the range-Doppler focuser after RCMC and second-order MoCo.
+//!
+//! ## The residual
+//!
+//! Nominal track `P_nom(t) = (v t, 0, H)`, estimated `P̂(t)`. For the range bin at closest
+//! slant range `r` and the surface height `h` there (0 today: the flat reference surface), the
+//! ground range is `g = sqrt(r² − (H − h)²)`. The target seen from `P_nom(t)` at squint `φ`
+//! (`sin φ = (x_T − v t) / R`, so `x_T = v t + r tan φ`) is `T(t, φ) = (v t + r tan φ, g, h)`,
+//! at nominal range `|P_nom − T| = r / cos φ`. Second-order MoCo has applied the beam-centre
+//! LOS error `Δr(t; r) = |P̂ − C| − r`, `C = (v t, g, h)` (MODEL.md §6); the target needs
+//! `|P̂ − T| − r / cos φ`. The residual range is
+//!
+//! `δr(t, φ; r, h) = [|P̂(t) − T(t, φ)| − r / cos φ] − [|P̂(t) − C(t)| − r]`,
+//!
+//! evaluated exactly ([`ApertureResidual::residual_m`]). With `d = P̂ − P_nom` its linear form
+//! is `δr ≈ (dy sin θ − dz cos θ)(1 − cos φ) − dx sin φ ≈ dy sin θ · φ²/2 − dx φ` (MODEL.md §6
+//! gives the first term), and the correction multiplies by `exp(+j4π δr / λ)`, the sign of
+//! every MoCo step.
+//!
+//! Since `T = C + (r tan φ, 0, 0)`, `|P̂ − T|² = |P̂ − C|² − 2 (x̂ − v t) r tan φ + r² tan² φ`:
+//! one square root per sample and angle once `|P̂ − C|²` is known.
+//!
+//! ## Doppler ↔ angle, and the subapertures
+//!
+//! After RCMC a target's energy lies in its range bin at every Doppler; by stationary phase the
+//! azimuth frequency `f_η` of the range-Doppler data at slow time `t` belongs to the target seen
+//! at `sin φ = λ f_η / (2v)` (C&W eq. 4.33 on the nominal straight track). So `δr` is a
+//! function of the time–frequency point `(t, f_η)`, not of either alone, and SATA corrects it in
+//! subapertures:
+//!
+//! 1. the processed band `|f_η| ≤ B_a / 2` is covered by `N + 1` subapertures centred at
+//!    `f_i = −B_a/2 + i B_a/N`, with triangular weights `w_i(f) = max(0, 1 − |f − f_i| / Δ)`,
+//!    `Δ = B_a / N`: a partition of unity inside the band (`Σ w_i = 1`), zero outside it, where
+//!    the azimuth matched filter zeroes the data anyway;
+//! 2. each weighted subaperture (its `2Δ` support plus a margin for the correction's own
+//!    bandwidth, `L` bins) is taken back to azimuth time by an `L`-point IFFT: `L` samples at
+//!    the pulses `k_m = m n_az / L` of the whole record, where the track is interpolated
+//!    linearly between pulses;
+//! 3. each sample is multiplied by `exp(+j4π δr(t_m, φ_i; r, h) / λ)`, `φ_i` the angle of the
+//!    subaperture's centre; forward `L`-point FFT, `1/L`;
+//! 4. the corrected subapertures are summed into the row.
+//!
+//! A target at Doppler `f` between two centres receives `w_i e^{jψ_i} + w_{i+1} e^{jψ_{i+1}}`,
+//! `ψ = 4π δr / λ`: the linear interpolation of the phasors of the two nearest angles. Its
+//! phase error is at most `Δ² |∂²ψ/∂f²| / 8` and its amplitude loss `(ψ_{i+1} − ψ_i)² / 8`.
+//! For `ψ ≈ ψ_e (2 f / B_a)²` (the `φ²` term, `ψ_e` its value at the band edge) that is
+//! `ψ_e / N²`: 2·10⁻³ rad for the seed's `ψ_e ≈ 0.5 rad` and `N = 16`. The exact-per-bin
+//! operator ([`Sata::apply_reference`], every Doppler bin its own angle) is the limit
+//! `N → n_az`; the direct per-target time-domain correction is the physical reference (tested
+//! in `tests/aperture_moco.rs`, and against backprojection on the paper scene).
+//!
+//! ## Limits
+//!
+//! - **Time–frequency resolution.** The correction at time `t` is assumed to act on the
+//!   target seen at that time: a weight `w_i(f)` becomes, on a target's chirp (azimuth FM rate
+//!   `K_a = 2 v² / (λ r)`), the time window `w_i(−(t − t_T) K_a)` only where `Δ ≫ sqrt(K_a)`
+//!   (12 Hz at 10 km, against `Δ = 31 Hz`); the error that mapping leaves multiplies the small
+//!   phase step `ψ_{i+1} − ψ_i`, not `ψ`.
+//! - **Largest track-deviation frequency.** The subaperture's time samples are `n_az / L`
+//!   pulses apart, i.e. at the rate `L · PRF / n_az ≈ 2Δ` (plus the margin): the residual's
+//!   time variation must be sampled there and its spectrum fit in the margin, so a track
+//!   deviation at frequency `f_m` is handled while `f_m ≪ Δ` (and, by the first limit, while
+//!   the motion changes little over a subaperture's time resolution `1/Δ`: `f_m ≲ Δ / 10`,
+//!   3 Hz here; the seed's 0.1 and 0.4 Hz pass easily). Faster motion (vibration) is beyond
+//!   this model; it needs PTA's per-pulse correction or backprojection.
+//! - **Doppler ↔ angle under uncompensated motion** (Perna et al. 2013). The mapping uses the
+//!   nominal straight track. A LOS velocity `δv` that MoCo did not remove (the estimated track's
+//!   error; also the residual's own `dδr/dt`) shifts a target's Doppler by `−2 δv / λ` and so
+//!   the angle by `δφ = −δv / (v cos φ)`; the correction is then wrong by
+//!   `(∂ψ/∂φ) δφ ≈ (4π/λ) dy sin θ · φ · δv / v`. With the truth track `δv` is the residual's
+//!   rate, below 1 mm/s here; with a navigation error of `δv = 0.1 m/s` it is 0.02 rad at the
+//!   band edge for `dy = 5 m` — small beside that navigation error's own phase.
+//! - Range-invariant within a range bin and over the residual's envelope: `δr` is millimetres
+//!   (≪ the range cell), so only its phase is corrected, not its range migration.
+//! - The surface height `h` enters as an argument (0, the flat reference, today); a DEM gives
+//!   `h` per range bin. Second-order MoCo must then use the same `h` for `C`.
+//!
+//! ## References
+//!
+//! - P. Prats, A. Reigber, J. J. Mallorqui, "Topography-dependent motion compensation for
+//!   repeat-pass interferometric SAR systems", IEEE GRSL 2(2), 2005 (SATA).
+//! - K. A. C. de Macedo, R. Scheiber, "Precise topography- and aperture-dependent motion
+//!   compensation for airborne SAR", IEEE GRSL 2(2), 2005 (PTA).
+//! - P. Prats et al., "Comparison of topography- and aperture-dependent motion compensation
+//!   algorithms for airborne SAR", IEEE GRSL 4(3), 2007.
+//! - S. Perna et al., on the Doppler–angle mapping under residual motion, 2013.
+//! - Cumming & Wong, *Digital Processing of SAR Data*, ch. 4 (azimuth signal, stationary
+//!   phase).
+
+use super::MocoGeometry;
+use crate::numerics::fft::FftPair;
+use crate::numerics::phasor::rotate;
+use crate::scene::C_MPS;
+use num_complex::{Complex, Complex32};
+use rustfft::FftPlanner;
+use std::f64::consts::PI;
+
+/// Subapertures across the processed band (`N`): the phase interpolation error is
+/// `ψ_e / N²` (module doc), and `Δ = B_a / N` stays above `2 sqrt(K_a)` at X band.
+pub const SUBAPERTURES: usize = 16;
+
+/// The residual of two-step MoCo along the estimated track (module doc).
+#[derive(Debug, Clone)]
+pub struct ApertureResidual {
+    estimated_m: Vec<[f64; 3]>,
+    speed_mps: f64,
+    altitude_m: f64,
+    prf_hz: f64,
+}
+
+impl ApertureResidual {
+    pub fn new(g: &MocoGeometry) -> Self {
+        Self {
+            estimated_m: g.estimated_m.clone(),
+            speed_mps: g.speed_mps,
+            altitude_m: g.altitude_m,
+            prf_hz: g.prf_hz,
+        }
+    }
+
+    /// The estimated APC at the fractional pulse `k`, linear between pulses (the track moves
+    /// by `a Δt² / 8`, below a micrometre, between the seed's pulses), clamped to the record.
+    pub fn estimated_at_m(&self, k: f64) -> [f64; 3] {
+        let last = self.estimated_m.len() - 1;
+        let k = k.clamp(0.0, last as f64);
+        let i = (k.floor() as usize).min(last.saturating_sub(1));
+        let u = k - i as f64;
+        let (a, b) = (self.estimated_m[i], self.estimated_m[(i + 1).min(last)]);
+        [
+            a[0] + u * (b[0] - a[0]),
+            a[1] + u * (b[1] - a[1]),
+            a[2] + u * (b[2] - a[2]),
+        ]
+    }
+
+    /// `δr(t, φ; r, h)` of the module doc, metres, at the fractional pulse `k`, for the target
+    /// seen at `tan φ = tan_squint` in the range bin at closest range `r_m`, on the surface at
+    /// height `height_m`. Zero at `φ = 0` by construction.
+    pub fn residual_m(&self, k: f64, r_m: f64, tan_squint: f64, height_m: f64) -> f64 {
+        let p = self.estimated_at_m(k);
+        let x_nom = self.speed_mps * k / self.prf_hz;
+        let dz = self.altitude_m - height_m;
+        let ground_m = (r_m * r_m - dz * dz).max(0.0).sqrt();
+        let dist = |t: [f64; 3]| {
+            ((p[0] - t[0]).powi(2) + (p[1] - t[1]).powi(2) + (p[2] - t[2]).powi(2)).sqrt()
+        };
+        let at_angle = dist([x_nom + r_m * tan_squint, ground_m, height_m])
+            - r_m * (1.0 + tan_squint * tan_squint).sqrt();
+        let at_centre = dist([x_nom, ground_m, height_m]) - r_m;
+        at_angle - at_centre
+    }
+}
+
+/// One subaperture: `L` consecutive Doppler bins from the signed bin `start`, their weights
+/// (zero outside the triangle and outside the processed band) and the angle at its centre.
+#[derive(Debug, Clone)]
+struct Subaperture {
+    start: isize,
+    weights: Vec<f32>,
+    /// First and one-past-last index of the nonzero weights.
+    support: (usize, usize),
+    tan_squint: f64,
+}
+
+/// SATA for one focus: the subapertures, their FFT plans and the track's geometry at the
+/// subapertures' time samples, built once and applied to every range bin.
+pub struct Sata {
+    n_az: usize,
+    len: usize,
+    pair: FftPair,
+    subapertures: Vec<Subaperture>,
+    residual: ApertureResidual,
+    wavenumber_rad_per_m: f64,
+    /// Surface height of the residual's geometry (0: the flat reference surface).
+    height_m: f64,
+    /// Per time sample `m` (pulse `k_m = m n_az / L`): `x̂ − v t`, `ŷ`, `ẑ`.
+    offset_x_m: Vec<f64>,
+    cross_m: Vec<f64>,
+    up_m: Vec<f64>,
+    /// Doppler of each bin `0..n_az` and its `tan φ` (for the reference).
+    band_half_hz: f64,
+    prf_hz: f64,
+    wavelength_m: f64,
+}
+
+/// A worker's buffers for [`Sata::apply`].
+pub struct SataScratch {
+    buf: Vec<Complex32>,
+    out: Vec<Complex32>,
+    fft: Vec<Complex32>,
+    phases: Vec<f64>,
+    centre_m2: Vec<f64>,
+    centre_m: Vec<f64>,
+}
+
+impl Sata {
+    /// The plan for `n_az` pulses at `prf_hz`, the processed band `band_hz` (`B_a`), with
+    /// `subapertures` (`N`) triangles, on the surface at `height_m`.
+    pub fn new(
+        g: &MocoGeometry,
+        n_az: usize,
+        band_hz: f64,
+        subapertures: usize,
+        height_m: f64,
+        planner: &mut FftPlanner<f32>,
+    ) -> Self {
+        assert!(subapertures >= 1, "sata: at least one subaperture");
+        let prf = g.prf_hz;
+        let df = prf / n_az as f64;
+        let half = 0.5 * band_hz;
+        let delta_hz = band_hz / subapertures as f64;
+        let support_bins = (2.0 * delta_hz / df).ceil() as usize + 1;
+        // The margin holds the correction's own spectrum (δr varies at the motion's
+        // frequencies, well below Δ) spilling past the triangle's feet.
+        let margin = (support_bins / 16).max(4);
+        let len = fast_len(support_bins + 2 * margin).min(n_az);
+        let lambda = C_MPS / g.carrier_hz;
+        let subs = (0..=subapertures)
+            .map(|i| {
+                let centre_hz = -half + i as f64 * delta_hz;
+                let start = (centre_hz / df).round() as isize - (len / 2) as isize;
+                let weights: Vec<f32> = (0..len)
+                    .map(|q| {
+                        let f = (start + q as isize) as f64 * df;
+                        if f.abs() > half {
+                            return 0.0;
+                        }
+                        (1.0 - (f - centre_hz).abs() / delta_hz).max(0.0) as f32
+                    })
+                    .collect();
+                let first = weights.iter().position(|&w| w != 0.0).unwrap_or(0);
+                let last = weights.iter().rposition(|&w| w != 0.0).map_or(0, |l| l + 1);
+                let s = lambda * centre_hz / (2.0 * g.speed_mps);
+                Subaperture {
+                    start,
+                    weights,
+                    support: (first, last),
+                    tan_squint: s / (1.0 - s * s).sqrt(),
+                }
+            })
+            .collect();
+        let residual = ApertureResidual::new(g);
+        let step = n_az as f64 / len as f64;
+        let (mut offset_x_m, mut cross_m, mut up_m) = (Vec::new(), Vec::new(), Vec::new());
+        for m in 0..len {
+            let k = m as f64 * step;
+            let p = residual.estimated_at_m(k);
+            offset_x_m.push(p[0] - g.speed_mps * k / prf);
+            cross_m.push(p[1]);
+            up_m.push(p[2]);
+        }
+        Self {
+            n_az,
+            len,
+            pair: FftPair::new(planner, len),
+            subapertures: subs,
+            residual,
+            wavenumber_rad_per_m: 4.0 * PI / lambda,
+            height_m,
+            offset_x_m,
+            cross_m,
+            up_m,
+            band_half_hz: half,
+            prf_hz: prf,
+            wavelength_m: lambda,
+        }
+    }
+
+    /// The subaperture transform length `L`.
+    pub fn transform_len(&self) -> usize {
+        self.len
+    }
+
+    /// A worker's buffers.
+    pub fn scratch(&self) -> SataScratch {
+        let fft_len = self
+            .pair
+            .forward
+            .get_inplace_scratch_len()
+            .max(self.pair.inverse.get_inplace_scratch_len());
+        SataScratch {
+            buf: vec![Complex32::new(0.0, 0.0); self.len],
+            out: vec![Complex32::new(0.0, 0.0); self.n_az],
+            fft: vec![Complex32::new(0.0, 0.0); fft_len],
+            phases: vec![0.0; self.len],
+            centre_m2: vec![0.0; self.len],
+            centre_m: vec![0.0; self.len],
+        }
+    }
+
+    /// Corrects one range bin's azimuth spectrum (`row[b]` at Doppler bin `b`, FFT order,
+    /// after RCMC and second-order MoCo) for the aperture-dependent residual at closest range
+    /// `r_m` (module doc, steps 1–4). Bins outside the processed band come out zero.
+    pub fn apply(&self, row: &mut [Complex32], r_m: f64, s: &mut SataScratch) {
+        assert_eq!(
+            row.len(),
+            self.n_az,
+            "sata: the row has {} bins, the plan {}",
+            row.len(),
+            self.n_az
+        );
+        let n = self.n_az as isize;
+        let dz = self.altitude_m() - self.height_m;
+        let ground_m = (r_m * r_m - dz * dz).max(0.0).sqrt();
+        // |P̂ − C|² and |P̂ − C| − r per time sample: shared by every subaperture.
+        for (((c2, c), (&y, &z)), &dx) in s
+            .centre_m2
+            .iter_mut()
+            .zip(s.centre_m.iter_mut())
+            .zip(self.cross_m.iter().zip(&self.up_m))
+            .zip(&self.offset_x_m)
+        {
+            *c2 = dx * dx + (y - ground_m).powi(2) + (z - self.height_m).powi(2);
+            *c = c2.sqrt() - r_m;
+        }
+        s.out.fill(Complex32::new(0.0, 0.0));
+        let scale = 1.0 / self.len as f32;
+        for sub in &self.subapertures {
+            let (lo, hi) = sub.support;
+            if lo >= hi {
+                continue;
+            }
+            s.buf.fill(Complex32::new(0.0, 0.0));
+            for q in lo..hi {
+                let b = (sub.start + q as isize).rem_euclid(n) as usize;
+                s.buf[q] = row[b] * sub.weights[q];
+            }
+            self.pair
+                .inverse
+                .process_with_scratch(&mut s.buf, &mut s.fft);
+            let (a, b2) = (
+                -2.0 * r_m * sub.tan_squint,
+                r_m * r_m * sub.tan_squint.powi(2),
+            );
+            let nominal_m = r_m * (1.0 + sub.tan_squint.powi(2)).sqrt() - r_m;
+            let k = self.wavenumber_rad_per_m;
+            for (((p, &c2), &c), &dx) in s
+                .phases
+                .iter_mut()
+                .zip(&s.centre_m2)
+                .zip(&s.centre_m)
+                .zip(&self.offset_x_m)
+            {
+                // δr = (|P̂ − T| − r/cos φ) − (|P̂ − C| − r), |P̂ − T|² from |P̂ − C|².
+                let at_angle = (c2 + a * dx + b2).max(0.0).sqrt() - r_m - nominal_m;
+                *p = k * (at_angle - c);
+            }
+            rotate(&mut s.buf, &s.phases);
+            self.pair
+                .forward
+                .process_with_scratch(&mut s.buf, &mut s.fft);
+            for (q, &v) in s.buf.iter().enumerate() {
+                let b = (sub.start + q as isize).rem_euclid(n) as usize;
+                s.out[b] += v * scale;
+            }
+        }
+        row.copy_from_slice(&s.out);
+    }
+
+    fn altitude_m(&self) -> f64 {
+        self.residual.altitude_m
+    }
+
+    /// The slow exact-per-bin reference of [`Self::apply`]: every Doppler bin `f` of the
+    /// processed band is its own subaperture, at `sin φ = λ f / (2v)`, and every pulse `k` its
+    /// own time sample: `y(k) = (1/n) Σ_f S(f) e^{j2π f k / n} e^{j4π δr(k, φ(f)) / λ}`, then
+    /// `out = FFT(y)`. `O(n_az × band bins)` per range bin, in f64; for tests.
+    pub fn apply_reference(&self, row: &[Complex32], r_m: f64) -> Vec<Complex32> {
+        let n = self.n_az;
+        let bins: Vec<(usize, f64)> = (0..n)
+            .filter_map(|b| {
+                let f = crate::numerics::fft::bin_frequency_hz(b, n, self.prf_hz);
+                (f.abs() <= self.band_half_hz).then(|| {
+                    let s = self.wavelength_m * f / (2.0 * self.residual.speed_mps);
+                    (b, s / (1.0 - s * s).sqrt())
+                })
+            })
+            .collect();
+        let time: Vec<Complex<f64>> = (0..n)
+            .map(|k| {
+                let mut acc = Complex::new(0.0, 0.0);
+                for &(b, tan_squint) in &bins {
+                    let phase = 2.0 * PI * ((b * k) % n) as f64 / n as f64
+                        + self.wavenumber_rad_per_m
+                            * self
+                                .residual
+                                .residual_m(k as f64, r_m, tan_squint, self.height_m);
+                    let s = row[b];
+                    acc += Complex::new(s.re as f64, s.im as f64) * Complex::from_polar(1.0, phase);
+                }
+                acc / n as f64
+            })
+            .collect();
+        (0..n)
+            .map(|b| {
+                let mut acc = Complex::new(0.0, 0.0);
+                for (k, y) in time.iter().enumerate() {
+                    acc +=
+                        y * Complex::from_polar(1.0, -2.0 * PI * ((b * k) % n) as f64 / n as f64);
+                }
+                Complex32::new(acc.re as f32, acc.im as f32)
+            })
+            .collect()
+    }
+}
+
+/// The smallest `2^a 3^b 5^c ≥ n`: rustfft's fastest sizes.
+fn fast_len(n: usize) -> usize {
+    let mut best = n.next_power_of_two();
+    let mut p5 = 1;
+    while p5 < best {
+        let mut p3 = p5;
+        while p3 < best {
+            let mut p = p3;
+            while p < n {
+                p *= 2;
+            }
+            best = best.min(p);
+            p3 *= 3;
+        }
+        p5 *= 5;
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_len_is_the_smallest_five_smooth_size() {
+        for (n, want) in [
+            (1, 1),
+            (7, 8),
+            (17, 18),
+            (1881, 1920),
+            (2049, 2160),
+            (4096, 4096),
+        ] {
+            assert_eq!(fast_len(n), want, "fast_len({n})");
+        }
+    }
+
+    /// The one-square-root form inside `apply` equals `residual_m`, and the residual is
+    /// `dy sin θ (1 − cos φ)` to first order in a cross-track offset `dy`.
+    #[test]
+    fn residual_matches_its_linear_form() {
+        let (v, h, prf, f0) = (150.0, 5000.0, 600.0, 9.6e9);
+        let dy = 2.0;
+        let est: Vec<[f64; 3]> = (0..100).map(|k| [v * k as f64 / prf, dy, h]).collect();
+        let mut g = MocoGeometry {
+            estimated_m: est,
+            speed_mps: v,
+            altitude_m: h,
+            prf_hz: prf,
+            reference_range_m: 10_000.0,
+            carrier_hz: f0,
+            reference_los_m: Vec::new(),
+        };
+        g.reference_los_m = vec![0.0; 100];
+        let res = ApertureResidual::new(&g);
+        let r = 10_000.0;
+        let sin_theta = (r * r - h * h).sqrt() / r;
+        for phi in [0.0f64, 0.01, 0.026] {
+            let got = res.residual_m(40.5, r, phi.tan(), 0.0);
+            let want = dy * sin_theta * (1.0 - phi.cos());
+            // Second order in dy: dy² cos²θ φ² / (2r) ≈ 1.3·10⁻⁸ m at φ = 0.026.
+            assert!(
+                (got - want).abs() < 1e-7,
+                "φ = {phi}: residual {got:.3e} m, linear form {want:.3e} m"
+            );
+        }
+    }
+}
