@@ -107,3 +107,209 @@ fn sata_brings_the_paper_scene_to_theory_and_to_backprojection() {
     let (b, a) = (run(&before, &list), run(&after, &list));
     assert_sata_at_theory(&b, &a, "truth", "truth/bp");
 }
+
+fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// A synthetic range bin at closest range `r_m` after RCMC and two-step MoCo along the true
+/// paper track: point targets at along-track `xs_m`, each with the two-way pattern
+/// `sinc²(La sin φ / λ)` over its main lobe and the phase `−4π/λ (R_nom + δr)`, where the
+/// residual `δr` is computed directly per target and pulse from the track
+/// (`|P − T| − |P_nom − T|` minus the beam-centre correction [`moco::los_error_m`]), not by
+/// `moco::aperture`. Returns the azimuth spectra without and with the residual, the
+/// geometry, and the residual phase `ψ(k)` of each target.
+struct Line {
+    scene: Scene,
+    geometry: MocoGeometry,
+    clean: Vec<Complex32>,
+    dirty: Vec<Complex32>,
+    r_m: f64,
+}
+
+fn synthetic_line(xs_m: &[f64], r_m: f64) -> Line {
+    let scene = scene::load(
+        "paper",
+        &[
+            "platform.duration_s=8".into(),
+            "targets=[{name = \"a\", position_m = [600.0, 8500.0, 0.0]}]".into(),
+        ],
+    )
+    .unwrap();
+    let (_, _, track) = pipeline::true_motion(&scene).unwrap();
+    let positions = track.position_m.clone();
+    let n = positions.len();
+    let (v, h, prf) = (
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+        scene.radar.prf_hz,
+    );
+    let lambda = scene.radar.wavelength_m();
+    let la = scene.radar.antenna_length_m;
+    let g = (r_m * r_m - h * h).sqrt();
+    let mut clean = vec![Complex32::new(0.0, 0.0); n];
+    let mut dirty = clean.clone();
+    for &x in xs_m {
+        let target = [x, g, 0.0];
+        for k in 0..n {
+            let nominal = [v * k as f64 / prf, 0.0, h];
+            let r_nom = dist(&nominal, &target);
+            let u = la * (x - nominal[0]) / r_nom / lambda;
+            if u.abs() > 1.0 {
+                continue;
+            }
+            let p = &positions[k];
+            let residual = (dist(p, &target) - r_nom) - moco::los_error_m(p, &nominal, r_m);
+            let amp = sinc(u).powi(2);
+            let phase = -4.0 * PI * r_nom / lambda;
+            let c = Complex::from_polar(amp, phase);
+            let d = Complex::from_polar(amp, phase - 4.0 * PI * residual / lambda);
+            clean[k] += Complex32::new(c.re as f32, c.im as f32);
+            dirty[k] += Complex32::new(d.re as f32, d.im as f32);
+        }
+    }
+    let mut planner = FftPlanner::new();
+    let fft = planner.plan_fft_forward(n);
+    fft.process(&mut clean);
+    fft.process(&mut dirty);
+    let geometry = MocoGeometry::new(&scene, positions);
+    Line {
+        scene,
+        geometry,
+        clean,
+        dirty,
+        r_m,
+    }
+}
+
+/// `sqrt(Σ |a − b|² / Σ |b|²)` over the processed band.
+fn band_error(line: &Line, a: &[Complex32], b: &[Complex32]) -> f64 {
+    let n = a.len();
+    let half = 0.5 * line.scene.azimuth_band_hz();
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for i in 0..n {
+        if bin_frequency_hz(i, n, line.scene.radar.prf_hz).abs() <= half {
+            num += (a[i] - b[i]).norm_sqr() as f64;
+            den += b[i].norm_sqr() as f64;
+        }
+    }
+    (num / den).sqrt()
+}
+
+/// The subaperture interpolation's theoretical error for the targets of `line` (module doc of
+/// `moco::aperture`): phase `Δ² max|∂²ψ/∂f²| / 8` plus amplitude `(Δ max|∂ψ/∂f|)² / 8`, where
+/// `ψ(t, f) = 4π δr(t, φ(f)) / λ`, `sin φ = λ f / 2v`, is differentiated in `f` at the fixed
+/// time `t(f)` of each target's time–frequency path `v t(f) = x_T − r tan φ(f)` (the
+/// subapertures interpolate across angle at each time sample), numerically.
+fn interpolation_bound_rad(line: &Line, xs_m: &[f64], subapertures: usize) -> (f64, f64) {
+    let sc = &line.scene;
+    let (v, h, lambda) = (
+        sc.platform.speed_mps,
+        sc.platform.altitude_m,
+        sc.radar.wavelength_m(),
+    );
+    let band = sc.azimuth_band_hz();
+    let delta = band / subapertures as f64;
+    let r = line.r_m;
+    let target_y = (r * r - h * h).sqrt();
+    let tan_of = |f: f64| {
+        let s = lambda * f / (2.0 * v);
+        s / (1.0 - s * s).sqrt()
+    };
+    // ψ for the point seen at angle φ(f) from the track at time t.
+    let psi = |t: f64, f: f64| {
+        let k = t * sc.radar.prf_hz;
+        let (i, u) = (k.floor() as usize, k - k.floor());
+        let p0 = line.geometry.estimated_m[i];
+        let p1 = line.geometry.estimated_m[i + 1];
+        let p = [
+            p0[0] + u * (p1[0] - p0[0]),
+            p0[1] + u * (p1[1] - p0[1]),
+            p0[2] + u * (p1[2] - p0[2]),
+        ];
+        let nominal = [v * t, 0.0, h];
+        let target = [v * t + r * tan_of(f), target_y, 0.0];
+        let residual =
+            (dist(&p, &target) - dist(&nominal, &target)) - moco::los_error_m(&p, &nominal, r);
+        4.0 * PI * residual / lambda
+    };
+    let mut worst: (f64, f64) = (0.0, 0.0);
+    for &x in xs_m {
+        let step = delta / 8.0;
+        let mut f = -0.5 * band + step;
+        while f < 0.5 * band - step {
+            let t = (x - r * tan_of(f)) / v;
+            let d1 = (psi(t, f + step) - psi(t, f - step)) / (2.0 * step);
+            let d2 = (psi(t, f + step) - 2.0 * psi(t, f) + psi(t, f - step)) / (step * step);
+            worst.0 = worst.0.max(d2.abs() * delta * delta / 8.0);
+            worst.1 = worst.1.max((d1 * delta).powi(2) / 8.0);
+            f += step;
+        }
+    }
+    worst
+}
+
+/// The fast subaperture path against the direct per-target time-domain correction, and against
+/// the exact-per-bin operator, on a synthetic range bin with two targets.
+#[test]
+fn sata_matches_the_direct_per_target_correction_and_the_exact_per_bin_operator() {
+    let xs = [420.0, 700.0];
+    let line = synthetic_line(&xs, 9_900.0);
+    let n = line.dirty.len();
+    let mut planner = FftPlanner::new();
+    let sc = &line.scene;
+    let before = band_error(&line, &line.dirty, &line.clean);
+    let mut reference = None;
+    for subapertures in [4, 8, 16, 32, 64] {
+        let sata = aperture::Sata::new(
+            &line.geometry,
+            n,
+            sc.azimuth_band_hz(),
+            subapertures,
+            0.0,
+            &mut planner,
+        );
+        let mut fast = line.dirty.clone();
+        sata.apply(&mut fast, line.r_m, &mut sata.scratch());
+        let reference =
+            reference.get_or_insert_with(|| sata.apply_reference(&line.dirty, line.r_m));
+        let fast_err = band_error(&line, &fast, &line.clean);
+        let ref_err = band_error(&line, reference, &line.clean);
+        let fast_ref = band_error(&line, &fast, reference);
+        let (phase_bound, amp_bound) = interpolation_bound_rad(&line, &xs, subapertures);
+        eprintln!(
+            "N = {subapertures:2} (L = {}): relative error in the band against the direct \
+             per-target correction: two-step {before:.3e}, SATA {fast_err:.3e}, exact-per-bin \
+             {ref_err:.3e}; SATA against exact-per-bin {fast_ref:.3e}; interpolation bound \
+             {phase_bound:.3e} rad (phase) + {amp_bound:.3e} (amplitude)",
+            sata.transform_len()
+        );
+        if subapertures != aperture::SUBAPERTURES {
+            continue;
+        }
+        // The interpolation bounds are maxima over the band, the error an RMS: it must stay
+        // below their sum, and the correction must remove most of the two-step residual.
+        assert!(
+            fast_err <= phase_bound + amp_bound && fast_err < 0.1 * before,
+            "SATA leaves {fast_err:.3e} of the direct per-target correction (two-step \
+             {before:.3e}); bound {:.3e} and a tenth of two-step",
+            phase_bound + amp_bound
+        );
+        assert!(
+            fast_ref <= phase_bound + amp_bound,
+            "SATA differs from the exact-per-bin operator by {fast_ref:.3e}, bound {:.3e}",
+            phase_bound + amp_bound
+        );
+        // The exact-per-bin operator applies ψ(t, f) across each target's stationary-phase
+        // neighbourhood, σ_f² = K_a / 2π: its error is about |∂²ψ/∂f²| K_a / 4π
+        // (= 8 bound/Δ² · K_a / 4π); twice that is the bound.
+        let delta = sc.azimuth_band_hz() / subapertures as f64;
+        let ka = 2.0 * sc.platform.speed_mps.powi(2) / (sc.radar.wavelength_m() * line.r_m);
+        let sp_bound = 2.0 * 8.0 * phase_bound / (delta * delta) * ka / (4.0 * PI);
+        assert!(
+            ref_err <= sp_bound,
+            "the exact-per-bin operator leaves {ref_err:.3e} of the direct correction, \
+             stationary-phase bound {sp_bound:.3e}"
+        );
+    }
+}

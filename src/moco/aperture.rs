@@ -102,9 +102,9 @@ use num_complex::{Complex, Complex32};
 use rustfft::FftPlanner;
 use std::f64::consts::PI;
 
-/// Subapertures across the processed band (`N`): the phase interpolation error is
-/// `ψ_e / N²` (module doc), and `Δ = B_a / N` stays above `2 sqrt(K_a)` at X band.
-pub const SUBAPERTURES: usize = 16;
+/// Subapertures across the processed band (`N`): the interpolation error falls as `1/N²`
+/// (module doc) while the work, `(N + 1) L ≈ 2.5 × (band bins)`, hardly changes with `N`.
+pub const SUBAPERTURES: usize = 32;
 
 /// The residual of two-step MoCo along the estimated track (module doc).
 #[derive(Debug, Clone)]
@@ -217,9 +217,9 @@ impl Sata {
         let half = 0.5 * band_hz;
         let delta_hz = band_hz / subapertures as f64;
         let support_bins = (2.0 * delta_hz / df).ceil() as usize + 1;
-        // The margin holds the correction's own spectrum (δr varies at the motion's
-        // frequencies, well below Δ) spilling past the triangle's feet.
-        let margin = (support_bins / 16).max(4);
+        // The margin, Δ/4 on each side, holds the correction's own spectrum (δr varies at the
+        // motion's frequencies) spilling past the triangle's feet (module doc, Limits).
+        let margin = (support_bins / 8).max(4);
         let len = fast_len(support_bins + 2 * margin).min(n_az);
         let lambda = C_MPS / g.carrier_hz;
         let subs = (0..=subapertures)
