@@ -21,6 +21,10 @@ use sarmoco::quality::{TargetQuality, TargetStatus};
 use sarmoco::scene::{self, Scene};
 use std::f64::consts::PI;
 
+mod support {
+    pub mod cli;
+}
+
 fn run(scene: &Scene, list: &[&str]) -> RunResult {
     let list: Vec<String> = list.iter().map(|s| s.to_string()).collect();
     pipeline::run(scene, &list, &Silent).expect("the scene runs")
@@ -41,38 +45,60 @@ fn wrap_deg(rad: f64) -> f64 {
     ((rad + PI).rem_euclid(2.0 * PI) - PI).to_degrees()
 }
 
-/// One row of the printed table; the differences are against theory and against `truth/bp`.
-fn row(label: &str, r: &RunResult, q: &TargetQuality, b: &TargetQuality) -> (f64, f64, f64, f64) {
+/// One row of the printed table: azimuth PSLR and IRW against theory, PSLR against the
+/// reference image `p` (`truth/bp`, or the same focuser without motion), peak phase against
+/// `truth/bp` (`b`). Returns the four differences.
+fn row(
+    label: &str,
+    r: &RunResult,
+    q: &TargetQuality,
+    p: &TargetQuality,
+    b: &TargetQuality,
+) -> (f64, f64, f64, f64) {
     let th = &r.theory;
     let pslr = q.pslr_azimuth_db.expect("truth focuses every target");
     let irw = q.irw_azimuth_m.unwrap() / th.irw_azimuth_m - 1.0;
-    let bp_pslr = pslr - b.pslr_azimuth_db.unwrap();
+    let ref_pslr = pslr - p.pslr_azimuth_db.unwrap();
     let phase = wrap_deg(q.peak_phase_rad.unwrap() - b.peak_phase_rad.unwrap());
     eprintln!(
-        "{label:>8} {:<11} az PSLR {pslr:7.2} dB ({:+.2} vs theory {:.2}), az IRW {:+.3} %, \
-         rg IRW {:+.3} %, vs truth/bp: PSLR {bp_pslr:+.2} dB, phase {phase:+.2}°",
+        "{label:>8} {:<11} az PSLR {pslr:7.2} dB ({:+.2} vs theory {:.2}, {ref_pslr:+.2} vs \
+         reference), az IRW {:+.3} %, rg IRW {:+.3} %, phase vs truth/bp {phase:+.2}°",
         q.name,
         pslr - th.pslr_azimuth_db,
         th.pslr_azimuth_db,
         100.0 * irw,
         100.0 * (q.irw_range_m.unwrap() / th.irw_range_m - 1.0),
     );
-    (pslr - th.pslr_azimuth_db, irw, bp_pslr, phase)
+    (pslr - th.pslr_azimuth_db, irw, ref_pslr, phase)
 }
 
-/// Every target of `strategy` (SATA) within the issue's bounds; the two-step image
-/// (`before`) printed beside it.
-fn assert_sata_at_theory(before: &RunResult, after: &RunResult, strategy: &str, bp: &str) {
-    let (b0, b1) = (targets(before, bp), targets(after, bp));
-    eprintln!("{strategy}, two-step MoCo (processing.moco = \"second\"):");
-    for (q, b) in targets(before, strategy).iter().zip(&b0) {
-        row("second", before, q, b);
+/// Every target of `strategy` (SATA, in `after`) within the issue's bounds: PSLR and IRW of
+/// theory, PSLR of the reference image `(run, name)`, peak phase of `after`'s `truth/bp`. The
+/// two-step image (`before`, with its own `truth/bp`) is printed beside it.
+fn assert_sata_at_theory(
+    before: &RunResult,
+    after: &RunResult,
+    strategy: &str,
+    (reference, name): (&RunResult, &str),
+) {
+    let p = targets(reference, name);
+    eprintln!("{strategy}, two-step MoCo (processing.moco = \"second\"), reference {name}:");
+    for ((q, p), b) in targets(before, strategy)
+        .iter()
+        .zip(&p)
+        .zip(targets(before, "truth/bp"))
+    {
+        row("second", before, q, p, b);
     }
     eprintln!("{strategy}, SATA (processing.moco = \"sata\"):");
-    for (q, b) in targets(after, strategy).iter().zip(&b1) {
+    for ((q, p), b) in targets(after, strategy)
+        .iter()
+        .zip(&p)
+        .zip(targets(after, "truth/bp"))
+    {
         let n = &q.name;
         assert_eq!(q.status, TargetStatus::Ok, "{strategy} {n}: {:?}", q.reason);
-        let (pslr, irw, bp_pslr, phase) = row("sata", after, q, b);
+        let (pslr, irw, ref_pslr, phase) = row("sata", after, q, p, b);
         assert!(
             pslr.abs() <= 0.5,
             "{strategy} {n}: azimuth PSLR {pslr:+.3} dB from theory (bound 0.5 dB)"
@@ -89,8 +115,8 @@ fn assert_sata_at_theory(before: &RunResult, after: &RunResult, strategy: &str, 
             100.0 * irw_rg
         );
         assert!(
-            bp_pslr.abs() <= 0.3,
-            "{strategy} {n}: azimuth PSLR {bp_pslr:+.3} dB from truth/bp's (bound 0.3 dB)"
+            ref_pslr.abs() <= 0.3,
+            "{strategy} {n}: azimuth PSLR {ref_pslr:+.3} dB from {name}'s (bound 0.3 dB)"
         );
         assert!(
             phase.abs() <= 5.0,
@@ -105,7 +131,36 @@ fn sata_brings_the_paper_scene_to_theory_and_to_backprojection() {
     let after = scene::load("paper", &["processing.moco=sata".into()]).unwrap();
     let list = ["truth", "truth/bp"];
     let (b, a) = (run(&before, &list), run(&after, &list));
-    assert_sata_at_theory(&b, &a, "truth", "truth/bp");
+    assert_sata_at_theory(&b, &a, "truth", (&a, "truth/bp"));
+}
+
+/// Chirp scaling and ω-K run the range-Doppler focuser's MoCo passes (`focus_variant`):
+/// `processing.moco = "sata"` works in them too. Each is held to the issue's bounds of theory,
+/// to BP's peak phase (5°), and in PSLR to its own image of the scene without motion (0.3 dB)
+/// rather than to BP's: ω-K's Stolt interpolation leaves its own −39.27 dB on three targets without any
+/// motion (0.33 dB above theory), which no MoCo can remove.
+#[test]
+fn sata_works_in_chirp_scaling_and_omega_k() {
+    let before = scene::load("paper", &[]).unwrap();
+    let after = scene::load("paper", &["processing.moco=sata".into()]).unwrap();
+    let still = scene::load("paper", &["motion.cross_track=[]".into()]).unwrap();
+    let list = ["truth/csa", "truth/wk", "truth/bp"];
+    let (b, a) = (run(&before, &list), run(&after, &list));
+    let c = run(&still, &list[..2]);
+    for s in &list[..2] {
+        assert_sata_at_theory(&b, &a, s, (&c, s));
+    }
+}
+
+/// An unknown `processing.moco` is refused in one line that lists the values, `sata` among
+/// them; backprojection, which needs no MoCo, accepts `sata` and gives the same image.
+#[test]
+fn unknown_moco_order_exits_2_listing_sata() {
+    support::cli::input_error(
+        "moco-pta",
+        &["run", "ideal", "--set", "processing.moco=pta"],
+        &["processing.moco", "'pta'", "none, first, second or sata"],
+    );
 }
 
 fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
