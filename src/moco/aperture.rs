@@ -96,7 +96,6 @@
 
 use super::MocoGeometry;
 use crate::numerics::fft::FftPair;
-use crate::numerics::phasor::rotate;
 use crate::scene::C_MPS;
 use num_complex::{Complex, Complex32};
 use rustfft::FftPlanner;
@@ -193,9 +192,10 @@ pub struct Sata {
 /// A worker's buffers for [`Sata::apply`].
 pub struct SataScratch {
     buf: Vec<Complex32>,
-    out: Vec<Complex32>,
     fft: Vec<Complex32>,
-    phases: Vec<f64>,
+    /// `ψ` per time sample, f32: it is a few radians (f32 keeps it to 10⁻⁶ rad below 10 rad),
+    /// not the 10⁶ rad of the focusers' absolute phases.
+    phases: Vec<f32>,
     centre_m2: Vec<f64>,
     centre_m: Vec<f64>,
 }
@@ -217,9 +217,9 @@ impl Sata {
         let half = 0.5 * band_hz;
         let delta_hz = band_hz / subapertures as f64;
         let support_bins = (2.0 * delta_hz / df).ceil() as usize + 1;
-        // The margin, Δ/4 on each side, holds the correction's own spectrum (δr varies at the
+        // The margin, Δ/8 on each side, holds the correction's own spectrum (δr varies at the
         // motion's frequencies) spilling past the triangle's feet (module doc, Limits).
-        let margin = (support_bins / 8).max(4);
+        let margin = (support_bins / 16).max(4);
         let len = fast_len(support_bins + 2 * margin).min(n_az);
         let lambda = C_MPS / g.carrier_hz;
         let subs = (0..=subapertures)
@@ -232,7 +232,7 @@ impl Sata {
                         if f.abs() > half {
                             return 0.0;
                         }
-                        (1.0 - (f - centre_hz).abs() / delta_hz).max(0.0) as f32
+                        ((1.0 - (f - centre_hz).abs() / delta_hz).max(0.0) / len as f64) as f32
                     })
                     .collect();
                 let first = weights.iter().position(|&w| w != 0.0).unwrap_or(0);
@@ -285,11 +285,11 @@ impl Sata {
             .forward
             .get_inplace_scratch_len()
             .max(self.pair.inverse.get_inplace_scratch_len());
+        let all = self.len * self.subapertures.len();
         SataScratch {
-            buf: vec![Complex32::new(0.0, 0.0); self.len],
-            out: vec![Complex32::new(0.0, 0.0); self.n_az],
+            buf: vec![Complex32::new(0.0, 0.0); all],
             fft: vec![Complex32::new(0.0, 0.0); fft_len],
-            phases: vec![0.0; self.len],
+            phases: vec![0.0f32; all],
             centre_m2: vec![0.0; self.len],
             centre_m: vec![0.0; self.len],
         }
@@ -306,7 +306,58 @@ impl Sata {
             row.len(),
             self.n_az
         );
-        let n = self.n_az as isize;
+        let l = self.len;
+        // Every subaperture's weighted bins, one after the other, so that each FFT direction
+        // is one call over all of them; the weights carry the 1/L of the IFFT–FFT pair.
+        s.buf.fill(Complex32::new(0.0, 0.0));
+        for (sub, buf) in self.subapertures.iter().zip(s.buf.chunks_exact_mut(l)) {
+            let (lo, hi) = sub.support;
+            for_each_bin(self.n_az, sub.start + lo as isize, hi - lo, |q, b| {
+                buf[lo + q] = row[b] * sub.weights[lo + q];
+            });
+        }
+        self.pair
+            .inverse
+            .process_with_scratch(&mut s.buf, &mut s.fft);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.phases_avx2(r_m, s) };
+        } else {
+            self.phases(r_m, s);
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        self.phases(r_m, s);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { rotate_small_avx2(&mut s.buf, &s.phases) };
+        } else {
+            rotate_small(&mut s.buf, &s.phases);
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        rotate_small(&mut s.buf, &s.phases);
+        self.pair
+            .forward
+            .process_with_scratch(&mut s.buf, &mut s.fft);
+        row.fill(Complex32::new(0.0, 0.0));
+        for (sub, buf) in self.subapertures.iter().zip(s.buf.chunks_exact(l)) {
+            for_each_bin(self.n_az, sub.start, l, |q, b| row[b] += buf[q]);
+        }
+    }
+
+    /// [`Self::phases`] compiled for AVX2 (four square roots per instruction); the same
+    /// operations, so the same bits.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn phases_avx2(&self, r_m: f64, s: &mut SataScratch) {
+        self.phases(r_m, s);
+    }
+
+    /// `ψ = 4π δr / λ` at every subaperture's time samples for the range bin at `r_m`, into
+    /// `s.phases` (module doc: `|P̂ − T|² = |P̂ − C|² − 2 (x̂ − v t) r tan φ + r² tan² φ`).
+    #[inline(always)]
+    fn phases(&self, r_m: f64, s: &mut SataScratch) {
         let dz = self.altitude_m() - self.height_m;
         let ground_m = (r_m * r_m - dz * dz).max(0.0).sqrt();
         // |P̂ − C|² and |P̂ − C| − r per time sample: shared by every subaperture.
@@ -320,48 +371,27 @@ impl Sata {
             *c2 = dx * dx + (y - ground_m).powi(2) + (z - self.height_m).powi(2);
             *c = c2.sqrt() - r_m;
         }
-        s.out.fill(Complex32::new(0.0, 0.0));
-        let scale = 1.0 / self.len as f32;
-        for sub in &self.subapertures {
-            let (lo, hi) = sub.support;
-            if lo >= hi {
-                continue;
-            }
-            s.buf.fill(Complex32::new(0.0, 0.0));
-            for q in lo..hi {
-                let b = (sub.start + q as isize).rem_euclid(n) as usize;
-                s.buf[q] = row[b] * sub.weights[q];
-            }
-            self.pair
-                .inverse
-                .process_with_scratch(&mut s.buf, &mut s.fft);
-            let (a, b2) = (
-                -2.0 * r_m * sub.tan_squint,
-                r_m * r_m * sub.tan_squint.powi(2),
-            );
-            let nominal_m = r_m * (1.0 + sub.tan_squint.powi(2)).sqrt() - r_m;
-            let k = self.wavenumber_rad_per_m;
-            for (((p, &c2), &c), &dx) in s
-                .phases
+        let k = self.wavenumber_rad_per_m;
+        for (sub, phases) in self
+            .subapertures
+            .iter()
+            .zip(s.phases.chunks_exact_mut(self.len))
+        {
+            let t = sub.tan_squint;
+            let (a, b2) = (-2.0 * r_m * t, r_m * r_m * t * t);
+            // r / cos φ, less the r that `c` already carries.
+            let nominal_m = r_m * (1.0 + t * t).sqrt();
+            for (((p, &c2), &c), &dx) in phases
                 .iter_mut()
                 .zip(&s.centre_m2)
                 .zip(&s.centre_m)
                 .zip(&self.offset_x_m)
             {
-                // δr = (|P̂ − T| − r/cos φ) − (|P̂ − C| − r), |P̂ − T|² from |P̂ − C|².
-                let at_angle = (c2 + a * dx + b2).max(0.0).sqrt() - r_m - nominal_m;
-                *p = k * (at_angle - c);
-            }
-            rotate(&mut s.buf, &s.phases);
-            self.pair
-                .forward
-                .process_with_scratch(&mut s.buf, &mut s.fft);
-            for (q, &v) in s.buf.iter().enumerate() {
-                let b = (sub.start + q as isize).rem_euclid(n) as usize;
-                s.out[b] += v * scale;
+                // δr = (|P̂ − T| − r/cos φ) − (|P̂ − C| − r).
+                let at_angle = (c2 + a * dx + b2).max(0.0).sqrt() - nominal_m;
+                *p = (k * (at_angle - c)) as f32;
             }
         }
-        row.copy_from_slice(&s.out);
     }
 
     fn altitude_m(&self) -> f64 {
@@ -411,6 +441,62 @@ impl Sata {
     }
 }
 
+/// Multiplies `samples[i]` by `exp(j phases[i])` for the small f32 phases of the residual,
+/// eight to a vector: the f32 counterpart of [`crate::numerics::phasor::cis`] (the quadrant
+/// from the rounding constant `1.5·2²³`, a two-part π/2, Taylor polynomials of degree 9 and 8
+/// on `[−π/4, π/4]`, truncation below 4·10⁻⁸); the f32 reduction loses about `|φ|·2⁻²⁴`,
+/// 10⁻⁶ at 10 rad, which the residual's phases (a few radians) do not reach.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rotate_small_avx2(samples: &mut [Complex32], phases: &[f32]) {
+    rotate_small(samples, phases);
+}
+
+#[inline(always)]
+fn rotate_small(samples: &mut [Complex32], phases: &[f32]) {
+    const ROUNDER: f32 = 12_582_912.0; // 1.5 · 2²³
+    const PI_2_HI: f32 = 1.570_796_4;
+    const PI_2_LO: f32 = -4.371_139e-8;
+    for (z, &phase) in samples.iter_mut().zip(phases) {
+        let shifted = phase * std::f32::consts::FRAC_2_PI + ROUNDER;
+        let q = shifted - ROUNDER;
+        let quadrant = shifted.to_bits();
+        let y = (phase - q * PI_2_HI) - q * PI_2_LO;
+        let y2 = y * y;
+        let sn = y
+            * (1.0
+                + y2 * (-1.0 / 6.0
+                    + y2 * (1.0 / 120.0 + y2 * (-1.0 / 5040.0 + y2 * (1.0 / 362_880.0)))));
+        let c = 1.0 + y2 * (-0.5 + y2 * (1.0 / 24.0 + y2 * (-1.0 / 720.0 + y2 * (1.0 / 40_320.0))));
+        // Quadrant 0: (c, s); 1: (−s, c); 2: (−c, −s); 3: (s, −c).
+        let odd = 0u32.wrapping_sub(quadrant & 1);
+        let (s_bits, c_bits) = (sn.to_bits(), c.to_bits());
+        let sin_bits = (s_bits & !odd) | (c_bits & odd);
+        let cos_bits = (c_bits & !odd) | (s_bits & odd);
+        let sin_flip = (quadrant & 2) << 30;
+        let cos_flip = ((quadrant ^ (quadrant >> 1)) & 1) << 31;
+        let (cos, sin) = (
+            f32::from_bits(cos_bits ^ cos_flip),
+            f32::from_bits(sin_bits ^ sin_flip),
+        );
+        *z = Complex32::new(z.re * cos - z.im * sin, z.re * sin + z.im * cos);
+    }
+}
+
+/// Calls `f(q, b)` for the `count` consecutive Doppler bins from the signed bin `start`, `b`
+/// the bin's index in the `n`-point FFT order (at most one wrap, since `count ≤ n`).
+#[inline]
+fn for_each_bin(n: usize, start: isize, count: usize, mut f: impl FnMut(usize, usize)) {
+    let b0 = start.rem_euclid(n as isize) as usize;
+    let first = count.min(n - b0);
+    for q in 0..first {
+        f(q, b0 + q);
+    }
+    for q in first..count {
+        f(q, q - first);
+    }
+}
+
 /// The smallest `2^a 3^b 5^c ≥ n`: rustfft's fastest sizes.
 fn fast_len(n: usize) -> usize {
     let mut best = n.next_power_of_two();
@@ -433,6 +519,23 @@ fn fast_len(n: usize) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The f32 phasors equal f64 `exp(jφ)` to f32 precision over the residual's range.
+    #[test]
+    fn small_phase_rotation_matches_f64() {
+        let phases: Vec<f32> = (0..20_001)
+            .map(|i| (i as f32 - 10_000.0) * 1.3e-3)
+            .collect();
+        let mut z = vec![Complex32::new(1.0, 0.0); phases.len()];
+        rotate_small(&mut z, &phases);
+        for (z, &p) in z.iter().zip(&phases) {
+            let want = Complex::from_polar(1.0f64, p as f64);
+            let err = ((z.re as f64 - want.re).powi(2) + (z.im as f64 - want.im).powi(2)).sqrt();
+            // The polynomials' 4·10⁻⁸ and f32 rounding, plus the reduction's |φ|·2⁻²⁴.
+            let bound = 2e-7 + p.abs() as f64 * 6e-8;
+            assert!(err < bound, "φ = {p} rad: exp(jφ) off by {err:.2e} (bound {bound:.2e})");
+        }
+    }
 
     #[test]
     fn fast_len_is_the_smallest_five_smooth_size() {
