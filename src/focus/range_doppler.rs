@@ -18,7 +18,9 @@
 //!    fraction of a cell across a few-hundred-metre swath, where the interpolator is most
 //!    accurate (its error grows with the fractional shift);
 //! 5. second-order MoCo (optional): per range bin, back to azimuth time (scaled `1/n_az`),
-//!    multiply, forward again (MODEL.md §6, the accurate order);
+//!    multiply, forward again (MODEL.md §6, the accurate order); with
+//!    `processing.moco = "sata"`, then the aperture-dependent residual, per range bin in
+//!    azimuth-frequency subapertures ([`crate::moco::aperture`]);
 //! 6. azimuth matched filter `W_a(f_η / B_a) exp(+j4π r f0 D(f_η) / c + jπ/4)` over the
 //!    processed band `|f_η| ≤ B_a/2 = 2v/La` (C&W eq. 6.26), zero outside it; the `π/4`
 //!    removes the stationary-phase constant of the azimuth spectrum, so that a target's peak
@@ -118,8 +120,9 @@ pub struct FocusWorkspace {
 }
 
 /// Focuses the shared range spectra along an estimated track (MODEL.md §6–7): first-order
-/// MoCo (unless `processing.moco = "none"`), then, for `"second"`, second-order MoCo inside the
-/// focuser. `None`, or a track equal to the nominal one, focuses with no MoCo. The spectra are
+/// MoCo (unless `processing.moco = "none"`), then, for `"second"` and `"sata"`, second-order
+/// MoCo inside the focuser, and for `"sata"` the aperture-dependent residual after it
+/// ([`crate::moco::aperture`]). `None`, or a track equal to the nominal one, focuses with no MoCo. The spectra are
 /// only read, so every strategy can focus the same range compression.
 pub fn focus_estimated(
     spectrum: &RangeSpectrum,

@@ -31,7 +31,7 @@
 //!
 //! After RCMC a target's energy lies in its range bin at every Doppler; by stationary phase the
 //! azimuth frequency `f_η` of the range-Doppler data at slow time `t` belongs to the target seen
-//! at `sin φ = λ f_η / (2v)` (C&W eq. 4.33 on the nominal straight track). So `δr` is a
+//! at `sin φ = λ f_η / (2v)` (Cumming & Wong ch. 4, on the nominal straight track). So `δr` is a
 //! function of the time–frequency point `(t, f_η)`, not of either alone, and SATA corrects it in
 //! subapertures:
 //!
@@ -39,49 +39,60 @@
 //!    `f_i = −B_a/2 + i B_a/N`, with triangular weights `w_i(f) = max(0, 1 − |f − f_i| / Δ)`,
 //!    `Δ = B_a / N`: a partition of unity inside the band (`Σ w_i = 1`), zero outside it, where
 //!    the azimuth matched filter zeroes the data anyway;
-//! 2. each weighted subaperture (its `2Δ` support plus a margin for the correction's own
-//!    bandwidth, `L` bins) is taken back to azimuth time by an `L`-point IFFT: `L` samples at
+//! 2. each weighted subaperture (its `2Δ` support plus a margin of `Δ/8` on each side for the
+//!    correction's own bandwidth, `L` bins) is taken back to azimuth time by an `L`-point IFFT
+//!    (all subapertures in one batched call): `L` samples at
 //!    the pulses `k_m = m n_az / L` of the whole record, where the track is interpolated
 //!    linearly between pulses;
 //! 3. each sample is multiplied by `exp(+j4π δr(t_m, φ_i; r, h) / λ)`, `φ_i` the angle of the
-//!    subaperture's centre; forward `L`-point FFT, `1/L`;
+//!    subaperture's centre (f32 phasors: `ψ` is a few radians); forward `L`-point FFT, `1/L`
+//!    (carried by the weights);
 //! 4. the corrected subapertures are summed into the row.
 //!
 //! A target at Doppler `f` between two centres receives `w_i e^{jψ_i} + w_{i+1} e^{jψ_{i+1}}`,
 //! `ψ = 4π δr / λ`: the linear interpolation of the phasors of the two nearest angles. Its
-//! phase error is at most `Δ² |∂²ψ/∂f²| / 8` and its amplitude loss `(ψ_{i+1} − ψ_i)² / 8`.
-//! For `ψ ≈ ψ_e (2 f / B_a)²` (the `φ²` term, `ψ_e` its value at the band edge) that is
-//! `ψ_e / N²`: 2·10⁻³ rad for the seed's `ψ_e ≈ 0.5 rad` and `N = 16`. The exact-per-bin
-//! operator ([`Sata::apply_reference`], every Doppler bin its own angle) is the limit
-//! `N → n_az`; the direct per-target time-domain correction is the physical reference (tested
-//! in `tests/aperture_moco.rs`, and against backprojection on the paper scene).
+//! phase error is at most `Δ² |∂²ψ/∂f²| / 8` and its amplitude loss `(ψ_{i+1} − ψ_i)² / 8`
+//! (the derivatives in `f` at fixed `t`). For `ψ ≈ ψ_e (2 f / B_a)²` (the `φ²` term, `ψ_e` its
+//! value at the band edge) the phase error is `ψ_e / N²`: 5·10⁻⁴ rad for the seed's
+//! `ψ_e ≈ 0.5 rad` and `N = 32` ([`SUBAPERTURES`]). The work, `(N + 1) L` samples per range
+//! bin with `L ≈ 2.25 B_a n_az / (N PRF)`, is about 2.3 times the band's bins whatever `N`.
+//!
+//! **References.** [`Sata::apply_reference`] is the exact-per-bin operator, every Doppler bin
+//! its own angle and every pulse its own time sample (the limit `N → n_az`), `O(n_az²)`; the
+//! physical reference is the direct per-target time-domain correction, which
+//! `tests/aperture_moco.rs` computes from the track on a synthetic range bin (measured: two-step
+//! leaves 2.5·10⁻² of it, SATA 2.7·10⁻⁴ with `N = 32`, falling as `1/N²` from 1.4·10⁻² at
+//! `N = 4`, against the bound 1.1·10⁻³; the exact-per-bin operator 1.5·10⁻⁴, its
+//! stationary-phase error `|∂²ψ/∂f²| K_a / 4π`), and backprojection on the paper scene.
 //!
 //! ## Limits
 //!
-//! - **Time–frequency resolution.** The correction at time `t` is assumed to act on the
-//!   target seen at that time: a weight `w_i(f)` becomes, on a target's chirp (azimuth FM rate
-//!   `K_a = 2 v² / (λ r)`), the time window `w_i(−(t − t_T) K_a)` only where `Δ ≫ sqrt(K_a)`
-//!   (12 Hz at 10 km, against `Δ = 31 Hz`); the error that mapping leaves multiplies the small
-//!   phase step `ψ_{i+1} − ψ_i`, not `ψ`.
-//! - **Largest track-deviation frequency.** The subaperture's time samples are `n_az / L`
-//!   pulses apart, i.e. at the rate `L · PRF / n_az ≈ 2Δ` (plus the margin): the residual's
-//!   time variation must be sampled there and its spectrum fit in the margin, so a track
-//!   deviation at frequency `f_m` is handled while `f_m ≪ Δ` (and, by the first limit, while
-//!   the motion changes little over a subaperture's time resolution `1/Δ`: `f_m ≲ Δ / 10`,
-//!   3 Hz here; the seed's 0.1 and 0.4 Hz pass easily). Faster motion (vibration) is beyond
-//!   this model; it needs PTA's per-pulse correction or backprojection.
+//! - **Time–frequency mapping.** The correction at time `t` is taken to act on the target seen
+//!   at that time; on a target's chirp (azimuth FM rate `K_a = 2 v² / (λ r)`) the weight
+//!   `w_i(f)` acts as the time window `w_i(−(t − t_T) K_a)` to within the stationary-phase
+//!   spread `sqrt(K_a)` (12 Hz at 10 km). What that leaves multiplies the small phase step
+//!   `ψ_{i+1} − ψ_i`, not `ψ`: measured, it does not limit `N` up to 64 (`Δ = 7.8 Hz`).
+//! - **Largest track-deviation frequency.** A subaperture is sampled in time at
+//!   `L · PRF / n_az ≈ 2.25 Δ` (15.6 Hz·2.25 = 35 Hz here), and the correction's own spectrum
+//!   must fit in the `Δ/8` margin on each side of the triangle (2 Hz). A deviation at
+//!   frequency `f_m` makes `ψ` oscillate with an instantaneous-frequency excursion of about
+//!   `ψ_m f_m` (`ψ_m` its amplitude at the band edge, Carson's bandwidth `2 (ψ_m + 1) f_m`),
+//!   so SATA holds while `(ψ_m + 1) f_m ≲ Δ / 8`: `f_m ≲ 1.3 Hz` for `ψ_m = 0.5 rad` and
+//!   `N = 32`, more with fewer subapertures (`Δ` grows). The seed's 0.1 and 0.4 Hz pass.
+//!   Vibration-like motion is beyond it: it needs a per-pulse correction (PTA) or
+//!   backprojection.
 //! - **Doppler ↔ angle under uncompensated motion** (Perna et al. 2013). The mapping uses the
 //!   nominal straight track. A LOS velocity `δv` that MoCo did not remove (the estimated track's
-//!   error; also the residual's own `dδr/dt`) shifts a target's Doppler by `−2 δv / λ` and so
-//!   the angle by `δφ = −δv / (v cos φ)`; the correction is then wrong by
+//!   error, and the residual's own `dδr/dt`) shifts a target's Doppler by `−2 δv / λ` and so
+//!   its angle by `δφ = −δv / (v cos φ)`; the correction is then off by
 //!   `(∂ψ/∂φ) δφ ≈ (4π/λ) dy sin θ · φ · δv / v`. With the truth track `δv` is the residual's
-//!   rate, below 1 mm/s here; with a navigation error of `δv = 0.1 m/s` it is 0.02 rad at the
-//!   band edge for `dy = 5 m` — small beside that navigation error's own phase.
-//! - Range-invariant within a range bin and over the residual's envelope: `δr` is millimetres
-//!   (≪ the range cell), so only its phase is corrected, not its range migration.
+//!   rate, below 1 mm/s here (below 10⁻⁴ rad); with a navigation error of `δv = 0.1 m/s` it
+//!   is 0.02 rad at the band edge for `dy = 5 m`, small beside that error's own phase.
+//! - Only the residual's phase is corrected: `δr` is millimetres, far below a range cell, so
+//!   its range migration is not.
 //! - The surface height `h` enters as an argument (0, the flat reference, today); a DEM gives
-//!   `h` per range bin. Second-order MoCo must then use the same `h` for `C`.
-//!
+//!   `h` per range bin, and second-order MoCo must then use the same `h` for `C`.
+
 //! ## References
 //!
 //! - P. Prats, A. Reigber, J. J. Mallorqui, "Topography-dependent motion compensation for
@@ -90,7 +101,8 @@
 //!   compensation for airborne SAR", IEEE GRSL 2(2), 2005 (PTA).
 //! - P. Prats et al., "Comparison of topography- and aperture-dependent motion compensation
 //!   algorithms for airborne SAR", IEEE GRSL 4(3), 2007.
-//! - S. Perna et al., on the Doppler–angle mapping under residual motion, 2013.
+//! - S. Perna et al., 2013, on the azimuth-to-frequency mapping under residual motion (as
+//!   cited by issue 18; the limit above is derived here, not taken from the paper).
 //! - Cumming & Wong, *Digital Processing of SAR Data*, ch. 4 (azimuth signal, stationary
 //!   phase).
 
@@ -533,7 +545,10 @@ mod tests {
             let err = ((z.re as f64 - want.re).powi(2) + (z.im as f64 - want.im).powi(2)).sqrt();
             // The polynomials' 4·10⁻⁸ and f32 rounding, plus the reduction's |φ|·2⁻²⁴.
             let bound = 2e-7 + p.abs() as f64 * 6e-8;
-            assert!(err < bound, "φ = {p} rad: exp(jφ) off by {err:.2e} (bound {bound:.2e})");
+            assert!(
+                err < bound,
+                "φ = {p} rad: exp(jφ) off by {err:.2e} (bound {bound:.2e})"
+            );
         }
     }
 

@@ -19,7 +19,8 @@
 //!
 //! Assumptions: targets on the ground plane `z = 0` for the second-order geometry; the
 //! correction uses the LOS at beam centre, so an aperture-dependent residual of about
-//! `dy sin θ · φ²/2` is left (MODEL.md §6); along-track errors enter only through `Δr`, they are
+//! `dy sin θ · φ²/2` is left (MODEL.md §6), which [`aperture`] (SATA, `processing.moco =
+//! "sata"`) removes after second order; along-track errors enter only through `Δr`, they are
 //! not resampled out.
 
 pub mod aperture;
