@@ -12,7 +12,6 @@ use criterion::{Criterion, criterion_group, criterion_main};
 mod strip;
 use rustfft::FftPlanner;
 use sarmoco::focus::range_doppler;
-use sarmoco::pipeline;
 use sarmoco::scene::MocoOrder;
 use std::hint::black_box;
 use strip::Strip;
@@ -26,21 +25,11 @@ fn bench_sata(c: &mut Criterion) {
         ("focus_second", MocoOrder::Second),
         ("focus_sata", MocoOrder::Sata),
     ] {
-        let mut scene = strip.scene.clone();
-        scene.processing.moco = order;
+        let scene = strip.with_moco(order);
         g.bench_function(name, |b| {
             let mut planner = FftPlanner::new();
             let mut workspace = range_doppler::FocusWorkspace::default();
-            b.iter(|| {
-                let spectrum = pipeline::compress(&scene, &strip.raw, &mut planner);
-                black_box(range_doppler::focus_estimated(
-                    &spectrum,
-                    &scene,
-                    Some(&strip.geometry),
-                    &mut workspace,
-                    &mut planner,
-                ))
-            })
+            b.iter(|| black_box(strip.focus_scene(&scene, &mut workspace, &mut planner)))
         });
     }
     g.finish();

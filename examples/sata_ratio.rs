@@ -10,44 +10,24 @@
 mod strip;
 
 use rustfft::FftPlanner;
-use sarmoco::focus::range_doppler::{self, FocusWorkspace};
-use sarmoco::pipeline;
+use sarmoco::focus::range_doppler::FocusWorkspace;
 use sarmoco::scene::MocoOrder;
 use std::time::Instant;
 use strip::Strip;
 
 fn main() {
-    let rounds: usize = match std::env::args().nth(1).map(|a| a.parse()) {
-        None => 10,
-        Some(Ok(n)) if n > 0 => n,
-        Some(_) => {
-            eprintln!("error: the argument is the number of rounds, a positive integer");
-            std::process::exit(2);
-        }
-    };
+    let rounds = strip::rounds_from_args();
     let strip = Strip::new();
     let mut planner = FftPlanner::new();
     let mut workspace = FocusWorkspace::default();
-    let scenes = [MocoOrder::Second, MocoOrder::Sata].map(|order| {
-        let mut scene = strip.scene.clone();
-        scene.processing.moco = order;
-        scene
-    });
+    let scenes = [MocoOrder::Second, MocoOrder::Sata].map(|order| strip.with_moco(order));
     let mut ms = [vec![], vec![]];
     let mut ratios = vec![];
     for _ in 0..rounds {
         for (scene, times) in scenes.iter().zip(ms.iter_mut()) {
             let t = Instant::now();
-            let spectrum = pipeline::compress(scene, &strip.raw, &mut planner);
-            let slc = range_doppler::focus_estimated(
-                &spectrum,
-                scene,
-                Some(&strip.geometry),
-                &mut workspace,
-                &mut planner,
-            );
+            std::hint::black_box(strip.focus_scene(scene, &mut workspace, &mut planner));
             times.push(t.elapsed().as_secs_f64() * 1e3);
-            std::hint::black_box(slc);
         }
         ratios.push(ms[1].last().unwrap() / ms[0].last().unwrap());
     }
@@ -55,11 +35,10 @@ fn main() {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
-    let (second, sata) = (median(&mut ms[0]), median(&mut ms[1]));
+    let (second, sata, ratio) = (median(&mut ms[0]), median(&mut ms[1]), median(&mut ratios));
     println!(
         "{rounds} rounds: focus with two-step MoCo {second:.0} ms, with SATA {sata:.0} ms \
-         (medians); per-round ratio sata/second median {:.3}: SATA adds {:.1} %",
-        median(&mut ratios),
-        100.0 * (median(&mut ratios) - 1.0)
+         (medians); per-round ratio sata/second median {ratio:.3}: SATA adds {:.1} %",
+        100.0 * (ratio - 1.0)
     );
 }

@@ -16,34 +16,16 @@ use rustfft::FftPlanner;
 use sarmoco::moco::{self, MocoGeometry, aperture};
 use sarmoco::numerics::fft::bin_frequency_hz;
 use sarmoco::numerics::sinc::sinc;
-use sarmoco::pipeline::{self, RunResult, Silent};
+use sarmoco::pipeline::{self, RunResult};
 use sarmoco::quality::{TargetQuality, TargetStatus};
 use sarmoco::scene::{self, Scene};
 use std::f64::consts::PI;
 
 mod support {
     pub mod cli;
+    pub mod runs;
 }
-
-fn run(scene: &Scene, list: &[&str]) -> RunResult {
-    let list: Vec<String> = list.iter().map(|s| s.to_string()).collect();
-    pipeline::run(scene, &list, &Silent).expect("the scene runs")
-}
-
-fn targets<'a>(r: &'a RunResult, name: &str) -> Vec<&'a TargetQuality> {
-    r.strategies
-        .iter()
-        .find(|s| s.name == name)
-        .unwrap_or_else(|| panic!("no strategy {name}"))
-        .measurements
-        .iter()
-        .map(|m| &m.quality)
-        .collect()
-}
-
-fn wrap_deg(rad: f64) -> f64 {
-    ((rad + PI).rem_euclid(2.0 * PI) - PI).to_degrees()
-}
+use support::runs::{run, targets, wrap_deg};
 
 /// One row of the printed table: azimuth PSLR and IRW against theory, PSLR against the
 /// reference image `p` (`truth/bp`, or the same focuser without motion), peak phase against

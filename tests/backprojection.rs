@@ -21,35 +21,19 @@ use sarmoco::focus::backprojection::{
 };
 use sarmoco::numerics::fft::bin_frequency_hz;
 use sarmoco::numerics::sinc::sinc;
-use sarmoco::pipeline::{self, RunResult, Silent};
+use sarmoco::pipeline;
 use sarmoco::quality::{self, TargetQuality, TargetStatus};
 use sarmoco::scene::{self, Scene};
 use std::f64::consts::PI;
 
+mod support {
+    pub mod runs;
+}
+use support::runs::{run, targets, wrap_deg};
+
 /// Largest peak-relative difference of the same pixels formed in two regions: their tiles and
 /// f32 roundings differ (twice the worst 6e-4 rad per pixel-pulse, `backprojection::fast`).
 const TILING_BOUND: f32 = 1.2e-3;
-
-fn run(scene: &Scene, list: &[&str]) -> RunResult {
-    let list: Vec<String> = list.iter().map(|s| s.to_string()).collect();
-    pipeline::run(scene, &list, &Silent).expect("the scene runs")
-}
-
-fn targets<'a>(r: &'a RunResult, name: &str) -> Vec<&'a TargetQuality> {
-    r.strategies
-        .iter()
-        .find(|s| s.name == name)
-        .unwrap_or_else(|| panic!("no strategy {name}"))
-        .measurements
-        .iter()
-        .map(|m| &m.quality)
-        .collect()
-}
-
-fn wrap_deg(rad: f64) -> f64 {
-    let w = (rad + PI).rem_euclid(2.0 * PI) - PI;
-    w.to_degrees()
-}
 
 /// Asserts the bounds for `bp` against `reference`, target by target, on a grid of
 /// `cell_az_m × cell_rg_m`, and prints every difference.

@@ -10,34 +10,15 @@
 //! prints every measured value.
 
 use sarmoco::pipeline::{self, RunResult, Silent};
-use sarmoco::quality::{TargetQuality, TargetStatus};
-use sarmoco::scene::{self, Scene};
-use std::f64::consts::PI;
+use sarmoco::quality::TargetStatus;
+use sarmoco::scene;
 
 mod support {
     pub mod residual;
+    pub mod runs;
 }
 use support::residual::predicted_azimuth_cut;
-
-fn run(scene: &Scene, list: &[&str]) -> RunResult {
-    let list: Vec<String> = list.iter().map(|s| s.to_string()).collect();
-    pipeline::run(scene, &list, &Silent).expect("the scene runs")
-}
-
-fn targets<'a>(r: &'a RunResult, name: &str) -> Vec<&'a TargetQuality> {
-    r.strategies
-        .iter()
-        .find(|s| s.name == name)
-        .unwrap_or_else(|| panic!("no strategy {name}"))
-        .measurements
-        .iter()
-        .map(|m| &m.quality)
-        .collect()
-}
-
-fn wrap_deg(rad: f64) -> f64 {
-    ((rad + PI).rem_euclid(2.0 * PI) - PI).to_degrees()
-}
+use support::runs::{run, targets, wrap_deg};
 
 /// Sidelobes below this are at the focusers' error floors, not the window's (see the module
 /// doc).

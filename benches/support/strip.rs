@@ -10,7 +10,7 @@ use sarmoco::focus::{Slc, range_doppler};
 use sarmoco::moco::MocoGeometry;
 use sarmoco::numerics::fft::fft_rows;
 use sarmoco::pipeline;
-use sarmoco::scene::{self, Scene};
+use sarmoco::scene::{self, MocoOrder, Scene};
 use std::sync::Arc;
 
 /// A frequency-domain focuser's entry point (`range_doppler::focus_estimated` and its peers).
@@ -36,6 +36,19 @@ pub struct Strip {
 pub struct FloorPlans {
     range: [Arc<dyn Fft<f32>>; 2],
     azimuth: [Arc<dyn Fft<f32>>; 2],
+}
+
+/// The number of rounds an interleaved example takes as its first argument (default 10); a
+/// bad one exits 2 with a one-line error.
+pub fn rounds_from_args() -> usize {
+    match std::env::args().nth(1).map(|a| a.parse()) {
+        None => 10,
+        Some(Ok(n)) if n > 0 => n,
+        Some(_) => {
+            eprintln!("error: the argument is the number of rounds, a positive integer");
+            std::process::exit(2);
+        }
+    }
 }
 
 impl Strip {
@@ -103,6 +116,25 @@ impl Strip {
             workspace,
             planner,
         )
+    }
+
+    /// The strip's scene with `processing.moco = order`.
+    pub fn with_moco(&self, order: MocoOrder) -> Scene {
+        let mut scene = self.scene.clone();
+        scene.processing.moco = order;
+        scene
+    }
+
+    /// [`Self::focus`] of the strip's echo under another scene (e.g. [`Self::with_moco`]):
+    /// range compression, then the range-Doppler focus along the true track.
+    pub fn focus_scene(
+        &self,
+        scene: &Scene,
+        workspace: &mut range_doppler::FocusWorkspace,
+        planner: &mut FftPlanner<f32>,
+    ) -> Slc {
+        let spectrum = pipeline::compress(scene, &self.raw, planner);
+        range_doppler::focus_estimated(&spectrum, scene, Some(&self.geometry), workspace, planner)
     }
 
     pub fn floor_plans(&self, planner: &mut FftPlanner<f32>) -> FloorPlans {

@@ -1,0 +1,31 @@
+//! Running a scene through the library and picking one strategy's scores out of the result:
+//! shared by the test crates that compare strategies (`aperture_moco.rs`).
+#![allow(dead_code)]
+
+use sarmoco::pipeline::{self, RunResult, Silent};
+use sarmoco::quality::TargetQuality;
+use sarmoco::scene::Scene;
+use std::f64::consts::PI;
+
+/// `pipeline::run` on `list`, which must succeed.
+pub fn run(scene: &Scene, list: &[&str]) -> RunResult {
+    let list: Vec<String> = list.iter().map(|s| s.to_string()).collect();
+    pipeline::run(scene, &list, &Silent).expect("the scene runs")
+}
+
+/// The scores of strategy `name`, one per target, in the scene's order.
+pub fn targets<'a>(r: &'a RunResult, name: &str) -> Vec<&'a TargetQuality> {
+    r.strategies
+        .iter()
+        .find(|s| s.name == name)
+        .unwrap_or_else(|| panic!("no strategy {name}"))
+        .measurements
+        .iter()
+        .map(|m| &m.quality)
+        .collect()
+}
+
+/// A phase difference wrapped to `(−180°, 180°]`.
+pub fn wrap_deg(rad: f64) -> f64 {
+    ((rad + PI).rem_euclid(2.0 * PI) - PI).to_degrees()
+}
