@@ -195,7 +195,7 @@ pub struct Sata {
     offset_x_m: Vec<f64>,
     cross_m: Vec<f64>,
     up_m: Vec<f64>,
-    /// Doppler of each bin `0..n_az` and its `tan φ` (for the reference).
+    /// The processed band's half-width, the PRF and λ (for the reference).
     band_half_hz: f64,
     prf_hz: f64,
     wavelength_m: f64,
