@@ -280,13 +280,13 @@ fn fast_echo_matches_direct_reference() {
 
 /// A recycled image buffer is not zeroed before the focus writes into it
 /// (`FocusWorkspace::recycle`): every sample must be written, for every frequency-domain
-/// focuser, with and without second-order MoCo. A spare full of NaN must give the same bits
+/// focuser, with first- or second-order MoCo or SATA. A spare full of NaN must give the same bits
 /// as a fresh, zeroed buffer.
 #[test]
 fn a_recycled_image_buffer_is_wholly_overwritten() {
     use sarmoco::focus::range_doppler::FocusWorkspace;
     use sarmoco::scene::Focuser;
-    for moco in ["second", "first"] {
+    for moco in ["second", "first", "sata"] {
         let scene = scene::load(
             "ideal",
             &[
