@@ -146,6 +146,10 @@ pub struct FocusArgs {
     /// Also write the SLC as `slc.nitf`, a SICD 1.3 (`sicd`), beside `slc.npy` (`npy`).
     #[arg(long, value_parser = ["npy", "sicd"], default_value = "npy")]
     pub format: String,
+    /// Refuse a focus whose memory estimate exceeds this many GB (default: half the available
+    /// memory); checked from raw.json before any sample is read.
+    #[arg(long, value_name = "GB")]
+    pub max_memory_gb: Option<f64>,
     #[command(flatten)]
     pub common: CommonArgs,
 }

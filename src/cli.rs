@@ -190,11 +190,34 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The memory check of `focus`, from raw.json alone: before raw.npy or the CPHD is read, as
+/// `run` checks before it synthesises. The strategy is the one asked for (`truth` for a given
+/// track), with the `--focuser` asked for; reading a CPHD holds its signal beside the raw
+/// strip it restores, one strip more.
+fn focus_memory_check(args: &FocusArgs) -> Result<(), Failure> {
+    let (limit_bytes, limit_source) = memory_limit(args.max_memory_gb)?;
+    let (_, scene, _) = stages::read_raw_scene(&args.raw_dir).map_err(stage_failure)?;
+    let mut strategy = args.estimate.clone().unwrap_or_else(|| "truth".into());
+    if let Some(f) = args.focuser.as_deref().filter(|f| *f != "rda")
+        && !strategy.contains('/')
+    {
+        strategy = format!("{strategy}/{f}");
+    }
+    let mut estimate = scene::memory::estimate_run(&scene, &[strategy]);
+    if args.cphd.is_some() {
+        estimate.peak_bytes += estimate.raw_bytes;
+    }
+    scene::memory::check(&estimate, limit_bytes, &limit_source)?;
+    scene::memory::reserve(estimate.peak_bytes)?;
+    Ok(())
+}
+
 fn focus(args: FocusArgs) -> Result<(), Failure> {
     let focuser = args
         .focuser
         .as_deref()
         .map(|f| scene::Focuser::from_name(f).unwrap_or(scene::Focuser::RangeDoppler));
+    focus_memory_check(&args)?;
     let (input, source) = match (&args.track, &args.estimate, &args.cphd) {
         (Some(t), None, None) => (
             stages::read_raw(&args.raw_dir).map_err(stage_failure)?,

@@ -184,3 +184,53 @@ fn the_memory_estimate_follows_the_peak_rss_measured_now() {
         );
     }
 }
+
+/// `focus` checks its memory from raw.json before it reads a sample (issue 25: it had no
+/// check): with raw.npy removed, the refusal must still be the memory one, and `--out` must
+/// not exist. Without the limit the same directory then fails on the missing raw.npy.
+#[test]
+fn focus_above_max_memory_gb_exits_2_before_reading_samples() {
+    let dir = temp_dir("memory-focus");
+    let raw = dir.join("raw");
+    let o = sarmoco_in(
+        &dir,
+        &[
+            "simulate",
+            "ideal",
+            "--out",
+            raw.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_file(raw.join("raw.npy")).unwrap();
+    let out = dir.join("img");
+    let focus = |extra: &[&str]| {
+        let mut args = vec![
+            "focus",
+            raw.to_str().unwrap(),
+            "--estimate",
+            "truth",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(extra);
+        sarmoco_in(&dir, &args)
+    };
+    let o = focus(&["--max-memory-gb", "0.001"]);
+    let line = String::from_utf8_lossy(&o.stderr).trim().to_string();
+    assert_eq!(o.status.code(), Some(2), "stderr {line}");
+    assert_eq!(line.lines().count(), 1, "not one line: {line}");
+    for n in ["memory", "needs about", "--max-memory-gb 0.001"] {
+        assert!(line.contains(n), "the message does not name {n:?}: {line}");
+    }
+    assert!(
+        !out.exists(),
+        "--out was created before the memory check: {line}"
+    );
+    let o = focus(&[]);
+    let line = String::from_utf8_lossy(&o.stderr).trim().to_string();
+    assert_eq!(o.status.code(), Some(2), "stderr {line}");
+    assert!(line.contains("raw.npy"), "not the missing raw.npy: {line}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
