@@ -39,8 +39,10 @@ use rayon::prelude::*;
 use rustfft::FftPlanner;
 use std::time::Instant;
 
+mod buffers;
 pub mod finite;
 mod motion;
+pub use buffers::RunBuffers;
 pub use motion::{
     check_motion_bound, draw_true_motion, geostar_summary, navigation_error, true_motion,
 };
@@ -562,51 +564,6 @@ pub fn run_with_echo(
         progress,
         &mut RunBuffers::default(),
     )
-}
-
-/// What [`run_with_echo_in`] keeps from one run to the next on the same echo: the focuser's
-/// workspace (with the images handed back by [`RunBuffers::recycle`]) and the FFT plans. The
-/// results do not depend on it: every buffer is overwritten or zeroed before use.
-pub struct RunBuffers {
-    workspace: range_doppler::FocusWorkspace,
-    planner: FftPlanner<f32>,
-}
-
-impl Default for RunBuffers {
-    fn default() -> Self {
-        Self {
-            workspace: Default::default(),
-            planner: FftPlanner::new(),
-        }
-    }
-}
-
-impl RunBuffers {
-    /// Takes the echo stage's raw buffer ([`EchoStage::raw_buffer`]) as the focus workspace
-    /// when `strategies` all focus in the frequency domain, which uses it; otherwise frees it
-    /// (backprojection needs no workspace, and would only carry the raw strip's memory).
-    pub fn adopt(&mut self, strategies: &[String], raw: Option<Vec<Complex32>>) {
-        let frequency_domain = |s: &String| {
-            s.parse::<Strategy>().is_ok_and(|s| {
-                matches!(
-                    s.focuser,
-                    Focuser::RangeDoppler | Focuser::ChirpScaling | Focuser::OmegaK
-                )
-            })
-        };
-        if let Some(raw) = raw
-            && strategies.iter().all(frequency_domain)
-        {
-            self.workspace.adopt(raw);
-        }
-    }
-
-    /// Hands a finished run's images back for the next run's.
-    pub fn recycle(&mut self, result: RunResult) {
-        for o in result.strategies {
-            self.workspace.recycle(o.slc.data);
-        }
-    }
 }
 
 /// [`run_with_echo`] with buffers kept from an earlier run: a sweep's runs on one echo
