@@ -57,29 +57,38 @@ impl RangeSpectrum {
     }
 }
 
-/// The spectrum of the transmitted chirp `exp(jπ Kr τ²)`, `|τ| ≤ Tp/2`, sampled on the echo's
-/// clock and centred on index 0 (negative times wrapped to the end), on an `n_rg`-point grid.
+/// The samples of the transmitted chirp `exp(jπ Kr τ²)`, `|τ| ≤ Tp/2`, on the echo's clock,
+/// each with its index on an `n_rg`-point grid centred on index 0 (negative times wrapped to
+/// the end), in f64: the range filter's replica and the CPHD's reference waveform
+/// (`output::cphd::signal`) are both built from these.
+pub fn replica_taps(radar: &Radar, grid: &DataGrid) -> impl Iterator<Item = (usize, Complex<f64>)> {
+    let n = grid.n_rg;
+    let fs = grid.sample_rate_hz;
+    let kr = radar.chirp_rate_hz_per_s();
+    let half_tp = 0.5 * radar.pulse_len_s;
+    let half_len = (half_tp * fs).floor() as isize;
+    (-half_len..=half_len).filter_map(move |m| {
+        let tau = m as f64 / fs;
+        (tau.abs() <= half_tp).then(|| {
+            (
+                m.rem_euclid(n as isize) as usize,
+                Complex::<f64>::from_polar(1.0, PI * kr * tau * tau),
+            )
+        })
+    })
+}
+
+/// The spectrum of the transmitted chirp ([`replica_taps`]) on an `n_rg`-point grid.
 fn replica_spectrum(
     radar: &Radar,
     grid: &DataGrid,
     planner: &mut FftPlanner<f32>,
 ) -> Vec<Complex32> {
-    let n = grid.n_rg;
-    let fs = grid.sample_rate_hz;
-    let kr = radar.chirp_rate_hz_per_s();
-    let half_tp = 0.5 * radar.pulse_len_s;
-    let mut replica = vec![Complex32::new(0.0, 0.0); n];
-    let half_len = (half_tp * fs).floor() as isize;
-    for m in -half_len..=half_len {
-        let tau = m as f64 / fs;
-        if tau.abs() > half_tp {
-            continue;
-        }
-        let z = Complex::<f64>::from_polar(1.0, PI * kr * tau * tau);
-        let idx = m.rem_euclid(n as isize) as usize;
+    let mut replica = vec![Complex32::new(0.0, 0.0); grid.n_rg];
+    for (idx, z) in replica_taps(radar, grid) {
         replica[idx] += Complex32::new(z.re as f32, z.im as f32);
     }
-    let fft = planner.plan_fft_forward(n);
+    let fft = planner.plan_fft_forward(grid.n_rg);
     fft.process(&mut replica);
     replica
 }

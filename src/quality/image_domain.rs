@@ -20,14 +20,14 @@
 //!   screen).
 //! - **nmse_db**: the magnitude NMSE `10 log10(Σ(|a| − |b|)² / Σ|b|²)` over the footprint's
 //!   pixels; both images carry the same processing gains, so no scale is fitted.
-//! - **entropy** and **contrast** of the footprint's pixels (`quality::image_entropy`,
-//!   `quality::image_contrast`), and **sharpness_ratio** = contrast / the reference's.
+//! - **entropy** and **contrast** of the footprint's pixels (`quality::entropy_and_contrast`),
+//!   and **sharpness_ratio** = contrast / the reference's.
 //! - **clutter under each reflector**: the reference image's mean intensity over a ring about
 //!   the reflector's expected position (from 10 to 30 m in azimuth and range, the main lobe
 //!   and its near sidelobes left out), `clutter_db = 10 log10(mean |b|²)`, and the
 //!   signal-to-clutter ratio `scr_db = peak_db − clutter_db` of the strategy's measured peak.
 
-use super::{ImageGrid, image_contrast, image_entropy};
+use super::{ImageGrid, entropy_and_contrast, image_contrast};
 use crate::scene::ExpectedTarget;
 use num_complex::Complex32;
 use std::ops::Range;
@@ -156,14 +156,14 @@ pub fn score(
     let pixels = footprint_pixels(grid, footprints);
     let a_in: Vec<Complex32> = pixels.iter().map(|&i| a[i]).collect();
     let b_in: Vec<Complex32> = pixels.iter().map(|&i| b[i]).collect();
-    let contrast = image_contrast(&a_in);
+    let (entropy, contrast) = entropy_and_contrast(&a_in);
     let reference_contrast = image_contrast(&b_in);
     let ratio = contrast / reference_contrast;
     ImageQuality {
         coherence,
         coherence_windows,
         nmse_db: nmse_db(&a_in, &b_in),
-        entropy: image_entropy(&a_in),
+        entropy,
         contrast,
         sharpness_ratio: ratio.is_finite().then_some(ratio),
         coherence_map,

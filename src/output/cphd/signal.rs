@@ -42,6 +42,7 @@
 //! - Cumming & Wong, *Digital Processing of SAR Data* (2005), §3.4 (matched filtering in the
 //!   frequency domain).
 
+use crate::focus::range_compression::replica_taps;
 use crate::scene::{DataGrid, Radar};
 use num_complex::{Complex32, Complex64};
 use rustfft::{Fft, FftPlanner};
@@ -97,19 +98,13 @@ impl FxGrid {
 
 /// `P`: the FFT of the replica `exp(jπ Kr τ²)`, `|τ| ≤ Tp/2`, centred on index 0, in f64.
 pub fn reference_spectrum(radar: &Radar, grid: &DataGrid) -> Vec<Complex64> {
-    let n = grid.n_rg;
-    let fs = grid.sample_rate_hz;
-    let kr = radar.chirp_rate_hz_per_s();
-    let half_tp = 0.5 * radar.pulse_len_s;
-    let mut p = vec![Complex64::new(0.0, 0.0); n];
-    let reach = (half_tp * fs).floor() as i64;
-    for i in -reach..=reach {
-        let tau = i as f64 / fs;
-        if tau.abs() <= half_tp {
-            p[i.rem_euclid(n as i64) as usize] += Complex64::from_polar(1.0, PI * kr * tau * tau);
-        }
+    let mut p = vec![Complex64::new(0.0, 0.0); grid.n_rg];
+    for (idx, z) in replica_taps(radar, grid) {
+        p[idx] += z;
     }
-    FftPlanner::<f64>::new().plan_fft_forward(n).process(&mut p);
+    FftPlanner::<f64>::new()
+        .plan_fft_forward(grid.n_rg)
+        .process(&mut p);
     p
 }
 
