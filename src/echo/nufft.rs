@@ -40,6 +40,7 @@
 
 use crate::numerics::nufft::{self, Nufft1};
 use crate::numerics::phasor::cos_sin;
+use crate::numerics::sinc::sinc_main_lobe;
 use crate::scene::surface::{self, Scatterer};
 use crate::scene::{C_MPS, DataGrid, Scene};
 use num_complex::{Complex, Complex32};
@@ -128,39 +129,39 @@ impl Model {
         if u.abs() > 1.0 {
             return None;
         }
-        // sinc²(u) = (sin πu / πu)², 1 at u = 0.
-        let pu = PI * u;
-        let gain = if pu.abs() < 1e-9 {
-            1.0
-        } else {
-            let s = cos_sin(pu).1 / pu;
-            s * s
-        };
+        // sinc²(u) on the main lobe, as a polynomial (no division: `numerics::sinc`).
+        let lobe = sinc_main_lobe(u);
+        let gain = lobe * lobe;
         let (c, sn) = cos_sin(self.carrier_rad_per_m * range_m);
         let coef = s.amplitude * C64::new(gain * c, gain * sn);
         Some((coef, range_m * self.samples_per_m - self.start_samples))
     }
 
-    /// [`Self::term`] for up to `L` scatterers of `chunk` at once, as straight-line loops over
-    /// lanes that the compiler vectorises (no early exit; lanes past the chunk repeat its
-    /// first scatterer and are marked outside). The same operations in the same order as
-    /// `term`, so the same bits. Returns, per lane, whether it is inside the main lobe.
+    /// [`Self::term`] for the `L` scatterers of `cols` from `start` at once, as straight-line
+    /// loops over lanes that the compiler vectorises (no early exit; lanes from `len` on are
+    /// marked outside, and read the columns' padding). The same operations in the same order
+    /// as `term`, so the same bits. Writes each lane's coefficient (zero outside the main
+    /// lobe) and fine-grid coordinate; returns how many lanes are inside.
     #[inline(always)]
     fn terms<const L: usize>(
         &self,
         apc: &[f64; 3],
-        chunk: &[Scatterer],
-        coef: &mut [C64; L],
-        delay: &mut [f64; L],
-    ) -> [bool; L] {
+        cols: &Columns,
+        start: usize,
+        len: usize,
+        fine: &FineGrid,
+        out: &mut Lanes<L>,
+    ) -> u64 {
         let mut d = [[0.0f64; L]; 3];
         let mut amp = [C64::new(0.0, 0.0); L];
-        for i in 0..L {
-            let s = &chunk[if i < chunk.len() { i } else { 0 }];
-            for (axis, d) in d.iter_mut().enumerate() {
-                d[i] = s.position_m[axis] - apc[axis];
+        let lanes = start..start + L;
+        for (axis, d) in d.iter_mut().enumerate() {
+            for (d, p) in d.iter_mut().zip(&cols.position_m[axis][lanes.clone()]) {
+                *d = p - apc[axis];
             }
-            amp[i] = s.amplitude;
+        }
+        for (a, v) in amp.iter_mut().zip(&cols.amplitude[lanes]) {
+            *a = *v;
         }
         let mut range_m = [0.0f64; L];
         let mut u = [0.0f64; L];
@@ -170,22 +171,62 @@ impl Model {
         }
         let mut inside = [false; L];
         for i in 0..L {
-            let pu = PI * u[i];
-            let s = cos_sin(pu).1 / pu;
-            let gain = if pu.abs() < 1e-9 { 1.0 } else { s * s };
+            let s = sinc_main_lobe(u[i]);
+            let gain = s * s;
             let (c, sn) = cos_sin(self.carrier_rad_per_m * range_m[i]);
-            coef[i] = amp[i] * C64::new(gain * c, gain * sn);
-            delay[i] = range_m[i] * self.samples_per_m - self.start_samples;
-            inside[i] = u[i].abs() <= 1.0 && i < chunk.len();
+            inside[i] = u[i].abs() <= 1.0 && i < len;
+            // A lane outside the lobe spreads a zero: `acc + k·0` is `acc` to the bit, so
+            // the grid is what skipping it would leave, without a branch per lane.
+            let keep = if inside[i] { 1.0 } else { 0.0 };
+            out.coef[i] = amp[i] * C64::new(keep * gain * c, keep * gain * sn);
+            out.g[i] = fine.coordinate(range_m[i] * self.samples_per_m - self.start_samples);
         }
-        inside
+        inside.iter().filter(|&&b| b).count() as u64
     }
 
     /// Indices of the scatterers (sorted by x) inside the beam window of `apc`.
-    fn window(&self, sorted: &[Scatterer], apc: &[f64; 3]) -> std::ops::Range<usize> {
-        let lo = sorted.partition_point(|s| s.position_m[0] < apc[0] - self.half_window_m);
-        let hi = sorted.partition_point(|s| s.position_m[0] <= apc[0] + self.half_window_m);
+    fn window(&self, x_m: &[f64], apc: &[f64; 3]) -> std::ops::Range<usize> {
+        let lo = x_m.partition_point(|&x| x < apc[0] - self.half_window_m);
+        let hi = x_m.partition_point(|&x| x <= apc[0] + self.half_window_m);
         lo..hi.max(lo)
+    }
+}
+
+/// The scatterers sorted by x as columns (one load per lane, where an array of `Scatterer`s
+/// would take one per lane and coordinate), padded with [`PAD_LANES`] copies of the last so
+/// that a full set of lanes can always be read.
+struct Columns {
+    position_m: [Vec<f64>; 3],
+    amplitude: Vec<C64>,
+    /// The scatterers, without the padding.
+    len: usize,
+}
+
+/// Lanes of padding after the last scatterer: the widest `terms` reads.
+const PAD_LANES: usize = 8;
+
+impl Columns {
+    fn new(sorted: &[Scatterer]) -> Self {
+        let padded = |f: &dyn Fn(&Scatterer) -> f64| -> Vec<f64> {
+            let mut v: Vec<f64> = sorted.iter().map(f).collect();
+            v.extend(std::iter::repeat_n(
+                v.last().copied().unwrap_or(0.0),
+                PAD_LANES,
+            ));
+            v
+        };
+        let mut amplitude: Vec<C64> = sorted.iter().map(|s| s.amplitude).collect();
+        let last = amplitude.last().copied().unwrap_or(C64::new(0.0, 0.0));
+        amplitude.extend(std::iter::repeat_n(last, PAD_LANES));
+        Self {
+            position_m: [0, 1, 2].map(|axis| padded(&|s: &Scatterer| s.position_m[axis])),
+            amplitude,
+            len: sorted.len(),
+        }
+    }
+
+    fn x_m(&self) -> &[f64] {
+        &self.position_m[0][..self.len]
     }
 }
 
@@ -210,6 +251,7 @@ pub fn synthesize(
     tolerance: f64,
 ) -> (super::RawEcho, NufftStats) {
     let model = Model::new(scene);
+    let cols = Columns::new(sorted);
     let grid = model.grid;
     assert_eq!(apc_m.len(), grid.n_az, "echo: one APC per pulse");
     let n = grid.n_rg;
@@ -223,7 +265,7 @@ pub fn synthesize(
         .map_init(
             || Workspace::new(&plan, &ifft),
             |ws, (k, row)| {
-                let count = ws.pulse(&model, &plan, &ifft, &apc_m[k], sorted);
+                let count = ws.pulse(&model, &plan, &ifft, &apc_m[k], &cols);
                 for (o, v) in row.iter_mut().zip(&ws.spectrum) {
                     *o = Complex32::new(v.re as f32, v.im as f32);
                 }
@@ -263,9 +305,9 @@ impl Workspace {
         plan: &Nufft1,
         ifft: &Arc<dyn Fft<f64>>,
         apc: &[f64; 3],
-        sorted: &[Scatterer],
+        cols: &Columns,
     ) -> u64 {
-        let count = spread_pulse(model, plan, &mut self.fine, apc, sorted);
+        let count = spread_pulse(model, plan, &mut self.fine, apc, cols);
         plan.finish(&mut self.fine, &mut self.spectrum);
         for (v, p) in self.spectrum.iter_mut().zip(&model.replica) {
             *v *= p;
@@ -287,14 +329,14 @@ fn spread_pulse(
     plan: &Nufft1,
     fine: &mut [C64],
     apc: &[f64; 3],
-    sorted: &[Scatterer],
+    cols: &Columns,
 ) -> u64 {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has AVX2 and FMA, checked just above.
-        return unsafe { spread_pulse_avx2(model, plan, fine, apc, sorted) };
+        return unsafe { spread_pulse_avx2(model, plan, fine, apc, cols) };
     }
-    spread_pulse_portable(model, plan, fine, apc, sorted)
+    spread_pulse_portable(model, plan, fine, apc, cols)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -304,18 +346,12 @@ unsafe fn spread_pulse_avx2(
     plan: &Nufft1,
     fine: &mut [C64],
     apc: &[f64; 3],
-    sorted: &[Scatterer],
+    cols: &Columns,
 ) -> u64 {
     // SAFETY: this function's own features are the kernel's.
-    spread_pulse_with(
-        model,
-        plan,
-        fine,
-        apc,
-        sorted,
-        |fine, g, coef| unsafe { plan.spread_grid_avx2(fine, g, coef) },
-        |fine, g, coef| unsafe { plan.spread4_grid_avx2(fine, g, coef) },
-    )
+    spread_pulse_with(model, plan, fine, apc, cols, |fine, g, coef| unsafe {
+        plan.spread4_grid_avx2(fine, g, coef)
+    })
 }
 
 fn spread_pulse_portable(
@@ -323,21 +359,13 @@ fn spread_pulse_portable(
     plan: &Nufft1,
     fine: &mut [C64],
     apc: &[f64; 3],
-    sorted: &[Scatterer],
+    cols: &Columns,
 ) -> u64 {
-    spread_pulse_with(
-        model,
-        plan,
-        fine,
-        apc,
-        sorted,
-        |fine, g, coef| plan.spread_grid(fine, g, coef),
-        |fine, g, coef| {
-            for p in 0..4 {
-                plan.spread_grid(fine, g[p], coef[p]);
-            }
-        },
-    )
+    spread_pulse_with(model, plan, fine, apc, cols, |fine, g, coef| {
+        for p in 0..4 {
+            plan.spread_grid(fine, g[p], coef[p]);
+        }
+    })
 }
 
 #[inline(always)]
@@ -346,52 +374,73 @@ fn spread_pulse_with(
     plan: &Nufft1,
     fine: &mut [C64],
     apc: &[f64; 3],
-    sorted: &[Scatterer],
-    spread: impl Fn(&mut [C64], f64, C64),
+    cols: &Columns,
     spread4: impl Fn(&mut [C64], &[f64; 4], &[C64; 4]),
 ) -> u64 {
     // Points go to the grid four at a time, in order (see `Nufft1::spread4_grid_avx2`).
-    let mut pending_g = [0.0f64; 4];
-    let mut pending_c = [C64::new(0.0, 0.0); 4];
-    let mut pending = 0usize;
-    let n = model.grid.n_rg as f64;
-    let to_fine = plan.n_fine() as f64 / n;
-    let n_fine = plan.n_fine() as f64;
+    let fine_grid = FineGrid::new(plan, model.grid.n_rg);
     let mut count = 0u64;
     const LANES: usize = 8;
-    let mut coefs = [C64::new(0.0, 0.0); LANES];
-    let mut delays = [0.0f64; LANES];
-    for chunk in sorted[model.window(sorted, apc)].chunks(LANES) {
-        let inside = model.terms::<LANES>(apc, chunk, &mut coefs, &mut delays);
-        for lane in 0..LANES {
-            if !inside[lane] {
-                continue;
-            }
-            let (coef, t) = (coefs[lane], delays[lane]);
-            count += 1;
-            // Periodic in N samples: the fine-grid coordinate modulo n_f (`rem_euclid` is a libm
-            // `fmod` call; this is two instructions and exact to rounding).
-            let x = t * to_fine;
-            let mut g = x - (x / n_fine).floor() * n_fine;
-            if g >= n_fine {
-                g -= n_fine;
-            }
-            if g < 0.0 {
-                g += n_fine;
-            }
-            pending_g[pending] = g;
-            pending_c[pending] = coef;
-            pending += 1;
-            if pending == 4 {
-                spread4(fine, &pending_g, &pending_c);
-                pending = 0;
-            }
+    let mut lanes = Lanes::<LANES> {
+        coef: [C64::new(0.0, 0.0); LANES],
+        g: [0.0; LANES],
+    };
+    let window = model.window(cols.x_m(), apc);
+    for start in window.clone().step_by(LANES) {
+        let len = (window.end - start).min(LANES);
+        count += model.terms::<LANES>(apc, cols, start, len, &fine_grid, &mut lanes);
+        for q in 0..LANES / 4 {
+            let four = 4 * q..4 * q + 4;
+            spread4(
+                fine,
+                lanes.g[four.clone()].try_into().expect("four lanes"),
+                lanes.coef[four].try_into().expect("four lanes"),
+            );
         }
     }
-    for p in 0..pending {
-        spread(fine, pending_g[p], pending_c[p]);
-    }
     count
+}
+
+/// What [`Model::terms`] gives per lane: the coefficient `c_n` (zero outside the main lobe)
+/// and the fine-grid coordinate of the delay.
+struct Lanes<const L: usize> {
+    coef: [C64; L],
+    g: [f64; L],
+}
+
+/// Delay in samples to the NUFFT's fine-grid coordinate, periodic in the window's `N`
+/// samples.
+struct FineGrid {
+    to_fine: f64,
+    n_fine: f64,
+    per_n_fine: f64,
+}
+
+impl FineGrid {
+    fn new(plan: &Nufft1, n_samples: usize) -> Self {
+        Self {
+            to_fine: plan.n_fine() as f64 / n_samples as f64,
+            n_fine: plan.n_fine() as f64,
+            per_n_fine: 1.0 / plan.n_fine() as f64,
+        }
+    }
+
+    /// The coordinate in `[0, n_f)` (`rem_euclid` is a libm `fmod` call; this is a few
+    /// instructions that vectorise, and exact to rounding).
+    #[inline(always)]
+    fn coordinate(&self, delay_samples: f64) -> f64 {
+        let x = delay_samples * self.to_fine;
+        // A product, not a quotient (a division per point showed in the profile): where it
+        // rounds across an integer the wraps below put `g` back into `[0, n_f)`.
+        let mut g = x - (x * self.per_n_fine).floor() * self.n_fine;
+        if g >= self.n_fine {
+            g -= self.n_fine;
+        }
+        if g < 0.0 {
+            g += self.n_fine;
+        }
+        g
+    }
 }
 
 /// The fast path's rows for `pulses` in f64, before the conversion to `Complex<f32>` (for
@@ -404,6 +453,7 @@ pub fn nufft_rows(
     tolerance: f64,
 ) -> Vec<Vec<C64>> {
     let model = Model::new(scene);
+    let cols = Columns::new(sorted);
     let n = model.grid.n_rg;
     let mut planner = FftPlanner::new();
     let plan = Nufft1::new(n, tolerance, &mut planner);
@@ -412,7 +462,7 @@ pub fn nufft_rows(
         .par_iter()
         .map(|&k| {
             let mut ws = Workspace::new(&plan, &ifft);
-            ws.pulse(&model, &plan, &ifft, &apc_m[k], sorted);
+            ws.pulse(&model, &plan, &ifft, &apc_m[k], &cols);
             ws.spectrum
         })
         .collect()

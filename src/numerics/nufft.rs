@@ -406,12 +406,15 @@ const MAX_LANES: usize = 16;
 
 /// The kernel as `w` polynomials, one per unit interval: value `i` of a point whose first
 /// grid point lies `δ` into the first interval is `φ(2(i + δ)/w − 1) = p_i(2δ − 1)`. Each
-/// `p_i` interpolates `φ` at `w + 5` Chebyshev points (degree `w + 4`, as FINUFFT's Horner
-/// tables, Barnett et al. 2019 §4.1, use a few degrees above `w`), converted to monomials in
-/// `t = 2δ − 1 ∈ [−1, 1]` so that all `w` values come from one Horner pass that vectorises.
+/// `p_i` interpolates `φ` at `w + 2` Chebyshev points (degree `w + 1`; FINUFFT's Horner
+/// tables, Barnett et al. 2019 §4.1, use a degree or a few above `w`), converted to monomials
+/// in `t = 2δ − 1 ∈ [−1, 1]` so that all `w` values come from one Horner pass that vectorises.
 /// The fit's error stays a tenth below the tolerance each width serves (tested; the outer
-/// intervals hold the square root's branch point at their ends, which sets it), and the
-/// NUFFT tests go through this path down to 1e-9.
+/// intervals hold the square root's branch point at their ends, which sets it: degree `w + 4`
+/// left 1.49e-8 at `w = 8` and `w + 1` leaves 1.59e-8, and the NUFFT's error against the
+/// direct sum is the same to three digits, 1.070e-7 at 1e-6), and the NUFFT tests go through
+/// this path down to 1e-9. Each degree fewer is one FMA row fewer per point in the spreading
+/// loop, the echo's hottest.
 #[derive(Debug, Clone)]
 struct KernelPoly {
     /// `coef[m][i]`: coefficient of `t^m` in `p_i`, highest degree first.
@@ -422,7 +425,7 @@ struct KernelPoly {
 
 impl KernelPoly {
     fn new(beta: f64, width: usize) -> Self {
-        let degree = width + 4;
+        let degree = width + 1;
         let n = degree + 1;
         let w = width as f64;
         // Chebyshev coefficients a_m of each p_i from its values at the Chebyshev points.

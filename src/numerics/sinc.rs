@@ -14,3 +14,54 @@ pub fn sinc(x: f64) -> f64 {
         (PI * x).sin() / (PI * x)
     }
 }
+
+/// Taylor coefficients of `sin(πx)/(πx)` in `y = x²`: `c_k = (−1)^k π^{2k} / (2k+1)!`.
+const MAIN_LOBE_COEF: [f64; 14] = {
+    let mut c = [1.0f64; 14];
+    let mut k = 1;
+    while k < 14 {
+        c[k] = -c[k - 1] * (PI * PI) / ((2 * k) as f64 * (2 * k + 1) as f64);
+        k += 1;
+    }
+    c
+};
+
+/// [`sinc`] on the main lobe `|x| ≤ 1` as one polynomial in `y = x²` (its Taylor series to
+/// `x²⁶`), with no division and no branch, so that a loop over lanes vectorises (the NUFFT
+/// echo's antenna pattern, `echo::nufft`). It is evaluated as four interleaved Horner chains
+/// in `y⁴` (Estrin's split): Rust contracts no multiply-add into an FMA, and one chain of 13
+/// dependent multiply-adds was a fifth of the echo's profile, waiting on latency.
+///
+/// The first term left out is `π²⁸/29! < 10⁻¹⁷` at `|x| = 1`; the rounding is at most a few
+/// ulps of the terms' absolute sum `sinh(π)/π ≈ 3.7`, so the value is within about 10⁻¹⁵ of
+/// `sinc` (absolute; tested). Outside the main lobe it is finite but meaningless.
+#[inline(always)]
+pub fn sinc_main_lobe(x: f64) -> f64 {
+    let c = &MAIN_LOBE_COEF;
+    let y = x * x;
+    let y2 = y * y;
+    let y4 = y2 * y2;
+    // Σ c_k y^k = A(y⁴) + y B(y⁴) + y² (C(y⁴) + y D(y⁴)), A from c_0, c_4, c_8, c_12, …
+    let a = ((c[12] * y4 + c[8]) * y4 + c[4]) * y4 + c[0];
+    let b = ((c[13] * y4 + c[9]) * y4 + c[5]) * y4 + c[1];
+    let cc = (c[10] * y4 + c[6]) * y4 + c[2];
+    let d = (c[11] * y4 + c[7]) * y4 + c[3];
+    (a + y * b) + y2 * (cc + y * d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_main_lobe_polynomial_is_the_sinc() {
+        let mut worst = 0.0f64;
+        for i in 0..=20_000 {
+            let x = -1.0 + i as f64 / 10_000.0;
+            worst = worst.max((sinc_main_lobe(x) - sinc(x)).abs());
+        }
+        println!("main-lobe sinc polynomial: worst absolute error {worst:.2e}");
+        assert!(worst < 1e-15, "worst absolute error {worst:.3e} on |x| ≤ 1");
+        assert_eq!(sinc_main_lobe(0.0), 1.0);
+    }
+}
