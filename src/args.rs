@@ -164,6 +164,10 @@ pub struct ScoreArgs {
     /// Also score the navigation error of the image's track against this true track CSV.
     #[arg(long, value_name = "truth.csv")]
     pub truth: Option<PathBuf>,
+    /// Extended scenes: also score the image against the motion-free reference that simulate
+    /// wrote (slc_reference.json, or its directory): image_quality in report.json.
+    #[arg(long, value_name = "slc_reference.json")]
+    pub reference: Option<PathBuf>,
     /// Output directory for report.json (default: SLC_DIR).
     #[arg(long)]
     pub out: Option<PathBuf>,

@@ -284,8 +284,13 @@ fn score(args: ScoreArgs) -> Result<(), Failure> {
     };
     let out = args.out.clone().unwrap_or(beside);
     let staging = begin(&out, "score")?;
-    let report = stages::score(&args.slc_dir, &args.targets, args.truth.as_deref())
-        .map_err(stage_failure)?;
+    let report = stages::score(
+        &args.slc_dir,
+        &args.targets,
+        args.truth.as_deref(),
+        args.reference.as_deref(),
+    )
+    .map_err(stage_failure)?;
     stages::write_score_report(&staging.dir().join("report.json"), &report)
         .map_err(stage_failure)?;
     staging.publish("report.json").map_err(Failure::runtime)?;

@@ -34,6 +34,7 @@ use std::time::Instant;
 
 pub mod checks;
 pub mod cphd;
+pub mod extended;
 
 /// A stage failed: bad input (exit code 2) or a failure while running (exit code 1).
 #[derive(Debug, thiserror::Error)]
@@ -99,6 +100,9 @@ pub fn simulate(
         files.push(p::RAW_CPHD.to_string());
     }
     drop(raw);
+    // Scenes with surfaces: the scatterer set and the motion-free reference.
+    let extended_files = extended::simulate_files(&scene, out)?;
+    files.extend(extended_files.iter().cloned());
     p::write_track_csv(&out.join(p::TRUTH_CSV), &true_track)?;
     if let Some(nav) = &nav {
         p::write_nav_logs(out, nav)?;
@@ -118,6 +122,10 @@ pub fn simulate(
     listed.insert("targets".into(), json!(p::TARGETS_JSON));
     if cphd.is_some() {
         listed.insert("cphd".into(), json!(p::RAW_CPHD));
+    }
+    if !extended_files.is_empty() {
+        listed.insert("scatterers".into(), json!(p::SCATTERERS_NPY));
+        listed.insert("reference".into(), json!(p::SLC_REFERENCE_JSON));
     }
     if nav.is_some() {
         listed.insert("imu".into(), json!(p::IMU_CSV));
@@ -524,11 +532,13 @@ pub fn sicd_input(path: &Path) -> Option<PathBuf> {
 }
 
 /// Scores the image of `slc_dir` (or of a SICD, [`sicd_input`]) against `targets`; with `truth`, also the navigation error
-/// of the track the image names (`track_file`) against that true track.
+/// of the track the image names (`track_file`) against that true track; with `reference`
+/// (an extended scene's `slc_reference.json`, [`extended`]), its `image_quality`.
 pub fn score(
     slc_dir: &Path,
     targets: &Path,
     truth: Option<&Path>,
+    reference: Option<&Path>,
 ) -> Result<ScoreReport, StageError> {
     let (meta, shape, data, json_path, npy_path) = match sicd_input(slc_dir) {
         Some(path) => {
@@ -627,6 +637,16 @@ pub fn score(
     };
     let t = Instant::now();
     let scored = pipeline::score_image(&slc, &expected, &theory, &meta.quality);
+    let image_quality = match reference {
+        None => None,
+        Some(r) => Some(extended::image_quality(
+            r,
+            &slc,
+            &json_path,
+            &expected,
+            &scored.measurements,
+        )?),
+    };
     let quality_s = t.elapsed().as_secs_f64();
     let mut files = BTreeMap::new();
     files.insert("slc".to_string(), meta.slc_file.clone());
@@ -652,7 +672,7 @@ pub fn score(
             targets,
             files,
             autofocus: None,
-            image_quality: None,
+            image_quality,
         }],
         timings_s: [("quality".to_string(), quality_s)].into_iter().collect(),
     })

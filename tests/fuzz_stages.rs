@@ -196,7 +196,8 @@ fn the_stored_corpus_reads() {
     body::raw(&dir, &body::corpus("raw.json"), &body::corpus("raw.npy"));
     let targets = body::corpus_dir().join("targets.json");
     let truth = body::corpus_dir().join("truth.csv");
-    sarmoco::stages::score(&body::corpus_dir(), &targets, Some(&truth)).expect("the SLC scores");
+    sarmoco::stages::score(&body::corpus_dir(), &targets, Some(&truth), None)
+        .expect("the SLC scores");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

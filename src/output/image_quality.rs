@@ -9,8 +9,12 @@
 //! no energy). Only
 //! serialises what `quality::image_domain` measured.
 
+use super::products::ReferenceDomain;
 use super::{OutputError, npy, products, write_rgb_png};
+use crate::focus::ImageGrid;
 use crate::pipeline::RunResult;
+use crate::quality::Measurement;
+use crate::quality::image_domain::ImageQuality;
 use crate::scene::Scene;
 use serde::Serialize;
 use std::path::Path;
@@ -47,10 +51,27 @@ pub fn for_strategy(scene: &Scene, result: &RunResult, i: usize) -> Option<Image
     let e = result.extended.as_ref()?;
     let q = e.image_quality.get(i)?;
     let s = &result.strategies[i];
-    let reflectors = s
-        .measurements
+    Some(report_of(
+        q,
+        scene.coherence_window,
+        &s.measurements,
+        &e.clutter_db,
+    ))
+}
+
+/// The `image_quality` object of one image: its scores against the reference `q`, and each
+/// point target's clutter level (`clutter_db`, from the reference, in `measurements`' order)
+/// and signal-to-clutter ratio (its measured peak over that level). `run` and
+/// `score --reference` both build it here.
+pub fn report_of(
+    q: &ImageQuality,
+    coherence_window: [usize; 2],
+    measurements: &[Measurement],
+    clutter_db: &[Option<f64>],
+) -> ImageQualityReport {
+    let reflectors = measurements
         .iter()
-        .zip(&e.clutter_db)
+        .zip(clutter_db)
         .map(|(m, c)| ReflectorClutter {
             name: m.quality.name.clone(),
             clutter_db: *c,
@@ -62,16 +83,25 @@ pub fn for_strategy(scene: &Scene, result: &RunResult, i: usize) -> Option<Image
                 .filter(|v| v.is_finite()),
         })
         .collect();
-    Some(ImageQualityReport {
+    ImageQualityReport {
         coherence: q.coherence,
         coherence_windows: q.coherence_windows,
-        coherence_window: scene.coherence_window,
+        coherence_window,
         nmse_db: q.nmse_db,
         entropy: finite(q.entropy),
         contrast: finite(q.contrast),
         sharpness_ratio: q.sharpness_ratio,
         reflectors,
-    })
+    }
+}
+
+/// The reference's `image_domain` (`products::reference`): the scene's coherence window and
+/// its surfaces' footprints on `grid`.
+pub fn reference_domain(scene: &Scene, grid: &ImageGrid) -> ReferenceDomain {
+    ReferenceDomain {
+        coherence_window: scene.coherence_window,
+        footprints: crate::pipeline::extended::footprints(scene, grid),
+    }
 }
 
 /// Writes `slc_reference.npy`, `slc_reference.json` and, with images, `coherence_S.png`.
@@ -88,17 +118,31 @@ pub fn write_files(
     let mut files = Vec::new();
     let r = &e.reference;
     npy::write_complex64(
-        &out.join("slc_reference.npy"),
+        &out.join(products::SLC_REFERENCE_NPY),
         &[r.grid.n_az, r.grid.n_rg],
         &r.data,
     )?;
-    let meta = products::SlcMeta::of_scene(scene, "reference", r.grid, "slc_reference.npy", None);
-    products::write_slc_json(&out.join("slc_reference.json"), &meta)?;
-    files.push(("reference".into(), "slc".into(), "slc_reference.npy".into()));
+    let meta = products::SlcMeta::of_scene(
+        scene,
+        "reference",
+        r.grid,
+        products::SLC_REFERENCE_NPY,
+        None,
+    );
+    products::write_reference_json(
+        &out.join(products::SLC_REFERENCE_JSON),
+        &meta,
+        &reference_domain(scene, &r.grid),
+    )?;
+    files.push((
+        "reference".into(),
+        "slc".into(),
+        products::SLC_REFERENCE_NPY.into(),
+    ));
     files.push((
         "reference".into(),
         "slc_grid".into(),
-        "slc_reference.json".into(),
+        products::SLC_REFERENCE_JSON.into(),
     ));
     if images {
         for (s, q) in result.strategies.iter().zip(&e.image_quality) {

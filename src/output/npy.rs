@@ -1,6 +1,7 @@
-//! # NumPy `.npy` for complex64 arrays
+//! # NumPy `.npy` for complex64 arrays (and float64 tables)
 //!
-//! NumPy `.npy` (format version 1.0) for complex64 arrays, written by hand: the format is a
+//! NumPy `.npy` (format version 1.0) for complex64 arrays, and float64 ones for the scatterer
+//! table `scatterers.npy`, written by hand: the format is a
 //! 10-byte preamble, a Python-dict header padded to a multiple of 64 bytes, and the raw
 //! little-endian data (numpy's `NEP 1`). The reader parses the header as the Python literal it
 //! is (versions 1.0 to 3.0, `parse_header`) and refuses anything numpy would not write for a
@@ -17,6 +18,11 @@ use std::path::Path;
 
 /// The `.npy` header for a C-ordered complex64 array of `shape`.
 pub fn header(shape: &[usize]) -> Vec<u8> {
+    header_of("<c8", shape)
+}
+
+/// The `.npy` header for a C-ordered array of `shape` whose values numpy calls `descr`.
+fn header_of(descr: &str, shape: &[usize]) -> Vec<u8> {
     let dims = match shape {
         [n] => format!("({n},)"),
         _ => format!(
@@ -28,7 +34,7 @@ pub fn header(shape: &[usize]) -> Vec<u8> {
                 .join(", ")
         ),
     };
-    let mut dict = format!("{{'descr': '<c8', 'fortran_order': False, 'shape': {dims}, }}");
+    let mut dict = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {dims}, }}");
     // Magic (6) + version (2) + header length (2) + dict + '\n' is a multiple of 64.
     let unpadded = 10 + dict.len() + 1;
     dict.push_str(&" ".repeat((64 - unpadded % 64) % 64));
@@ -46,6 +52,28 @@ pub fn write_complex64(
     shape: &[usize],
     data: &[Complex32],
 ) -> Result<(), OutputError> {
+    write_array(path, "<c8", shape, data, |buf, z| {
+        buf.extend_from_slice(&z.re.to_le_bytes());
+        buf.extend_from_slice(&z.im.to_le_bytes());
+    })
+}
+
+/// Writes a float64 array of `shape` (row-major) to `path`, atomically.
+pub fn write_float64(path: &Path, shape: &[usize], data: &[f64]) -> Result<(), OutputError> {
+    write_array(path, "<f8", shape, data, |buf, v| {
+        buf.extend_from_slice(&v.to_le_bytes())
+    })
+}
+
+/// Writes `data` as an array of `shape` whose values numpy calls `descr`, each value's
+/// little-endian bytes from `put`, atomically.
+fn write_array<T>(
+    path: &Path,
+    descr: &str,
+    shape: &[usize],
+    data: &[T],
+    put: impl Fn(&mut Vec<u8>, &T),
+) -> Result<(), OutputError> {
     let count: usize = shape.iter().product();
     if count != data.len() {
         return Err(OutputError::new(
@@ -57,13 +85,12 @@ pub fn write_complex64(
         ));
     }
     write_atomic_with(path, |w| {
-        w.write_all(&header(shape))?;
+        w.write_all(&header_of(descr, shape))?;
         let mut buf = Vec::with_capacity(8 * 4096);
         for chunk in data.chunks(4096) {
             buf.clear();
-            for z in chunk {
-                buf.extend_from_slice(&z.re.to_le_bytes());
-                buf.extend_from_slice(&z.im.to_le_bytes());
+            for v in chunk {
+                put(&mut buf, v);
             }
             w.write_all(&buf)?;
         }

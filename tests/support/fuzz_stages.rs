@@ -157,7 +157,7 @@ pub fn slc(dir: &Path, json: &[u8], npy: &[u8]) {
         Ok(_) => {}
     }
     let truth = corpus_dir().join(p::TRUTH_CSV);
-    match stages::score(dir, &targets, Some(&truth)) {
+    match stages::score(dir, &targets, Some(&truth), None) {
         Err(e) => line(&e.to_string()),
         Ok(r) => {
             serde_json::to_string(&r).expect("a score report serialises");

@@ -13,8 +13,10 @@
 //!
 //! Every reading error is one line: the file, the key or column, and the fix.
 
+mod reference;
 mod slc;
 
+pub use reference::{ReferenceDomain, read_reference_json, write_reference_json};
 pub use slc::{
     DEFAULT_CHIP_SIZE, DEFAULT_SEARCH_AZIMUTH_M, DEFAULT_SEARCH_RANGE_M, DEFAULT_UPSAMPLE, SlcMeta,
     read_digests, read_slc_json, write_slc_json,
@@ -362,6 +364,12 @@ pub const SLC_NPY: &str = "slc.npy";
 pub const SLC_NITF: &str = "slc.nitf";
 pub const SLC_JSON: &str = "slc.json";
 pub const TRACK_CSV: &str = "track.csv";
+/// Scenes with surfaces: every scatterer echoed, float64 `[N, 5]` (`simulate`).
+pub const SCATTERERS_NPY: &str = "scatterers.npy";
+/// Scenes with surfaces: the motion-free reference image and its `slc.json`
+/// ([`reference`]).
+pub const SLC_REFERENCE_NPY: &str = "slc_reference.npy";
+pub const SLC_REFERENCE_JSON: &str = "slc_reference.json";
 
 // --------------------------------------------------------------------------------- JSON
 

@@ -66,6 +66,11 @@ impl SlcMeta {
 
 /// Writes `slc.json` (format `sarmoco-slc-1`; `run` writes it as `slc_S.json`).
 pub fn write_slc_json(path: &Path, meta: &SlcMeta) -> Result<(), OutputError> {
+    write_json_value(path, &slc_json(meta))
+}
+
+/// `slc.json`'s document.
+pub fn slc_json(meta: &SlcMeta) -> Value {
     let g = &meta.grid;
     let r = &meta.response;
     let q = &meta.quality;
@@ -120,7 +125,7 @@ pub fn write_slc_json(path: &Path, meta: &SlcMeta) -> Result<(), OutputError> {
     if !meta.digests.is_empty() {
         m.insert("digests".into(), json!(meta.digests));
     }
-    write_json_value(path, &doc)
+    doc
 }
 
 /// Reads `slc.json`. Required: `n_az`, `n_rg`, `azimuth_origin_m`, `azimuth_spacing_m`,
