@@ -153,16 +153,14 @@ impl Model {
         out: &mut Lanes<L>,
     ) -> u64 {
         let mut d = [[0.0f64; L]; 3];
-        let mut amp = [C64::new(0.0, 0.0); L];
         let lanes = start..start + L;
         for (axis, d) in d.iter_mut().enumerate() {
             for (d, p) in d.iter_mut().zip(&cols.position_m[axis][lanes.clone()]) {
                 *d = p - apc[axis];
             }
         }
-        for (a, v) in amp.iter_mut().zip(&cols.amplitude[lanes]) {
-            *a = *v;
-        }
+        let amp_re = &cols.amplitude_re[lanes.clone()];
+        let amp_im = &cols.amplitude_im[lanes];
         let mut range_m = [0.0f64; L];
         let mut u = [0.0f64; L];
         for i in 0..L {
@@ -178,7 +176,10 @@ impl Model {
             // A lane outside the lobe spreads a zero: `acc + k·0` is `acc` to the bit, so
             // the grid is what skipping it would leave, without a branch per lane.
             let keep = if inside[i] { 1.0 } else { 0.0 };
-            out.coef[i] = amp[i] * C64::new(keep * gain * c, keep * gain * sn);
+            // `a_n · (gain cos, gain sin)` as `C64`'s product computes it, on split parts.
+            let (kr, ki) = (keep * gain * c, keep * gain * sn);
+            out.coef_re[i] = amp_re[i] * kr - amp_im[i] * ki;
+            out.coef_im[i] = amp_re[i] * ki + amp_im[i] * kr;
             out.g[i] = fine.coordinate(range_m[i] * self.samples_per_m - self.start_samples);
         }
         inside.iter().filter(|&&b| b).count() as u64
@@ -197,7 +198,8 @@ impl Model {
 /// that a full set of lanes can always be read.
 struct Columns {
     position_m: [Vec<f64>; 3],
-    amplitude: Vec<C64>,
+    amplitude_re: Vec<f64>,
+    amplitude_im: Vec<f64>,
     /// The scatterers, without the padding.
     len: usize,
 }
@@ -215,12 +217,10 @@ impl Columns {
             ));
             v
         };
-        let mut amplitude: Vec<C64> = sorted.iter().map(|s| s.amplitude).collect();
-        let last = amplitude.last().copied().unwrap_or(C64::new(0.0, 0.0));
-        amplitude.extend(std::iter::repeat_n(last, PAD_LANES));
         Self {
             position_m: [0, 1, 2].map(|axis| padded(&|s: &Scatterer| s.position_m[axis])),
-            amplitude,
+            amplitude_re: padded(&|s: &Scatterer| s.amplitude.re),
+            amplitude_im: padded(&|s: &Scatterer| s.amplitude.im),
             len: sorted.len(),
         }
     }
@@ -382,7 +382,8 @@ fn spread_pulse_with(
     let mut count = 0u64;
     const LANES: usize = 8;
     let mut lanes = Lanes::<LANES> {
-        coef: [C64::new(0.0, 0.0); LANES],
+        coef_re: [0.0; LANES],
+        coef_im: [0.0; LANES],
         g: [0.0; LANES],
     };
     let window = model.window(cols.x_m(), apc);
@@ -391,11 +392,9 @@ fn spread_pulse_with(
         count += model.terms::<LANES>(apc, cols, start, len, &fine_grid, &mut lanes);
         for q in 0..LANES / 4 {
             let four = 4 * q..4 * q + 4;
-            spread4(
-                fine,
-                lanes.g[four.clone()].try_into().expect("four lanes"),
-                lanes.coef[four].try_into().expect("four lanes"),
-            );
+            let coef =
+                [0, 1, 2, 3].map(|p| C64::new(lanes.coef_re[4 * q + p], lanes.coef_im[4 * q + p]));
+            spread4(fine, lanes.g[four].try_into().expect("four lanes"), &coef);
         }
     }
     count
@@ -404,7 +403,8 @@ fn spread_pulse_with(
 /// What [`Model::terms`] gives per lane: the coefficient `c_n` (zero outside the main lobe)
 /// and the fine-grid coordinate of the delay.
 struct Lanes<const L: usize> {
-    coef: [C64; L],
+    coef_re: [f64; L],
+    coef_im: [f64; L],
     g: [f64; L],
 }
 

@@ -270,7 +270,7 @@ impl Nufft1 {
         let l0 = g.map(|g| (g - half).ceil());
         let t = [0, 1, 2, 3].map(|p| _mm256_set1_pd(2.0 * (l0[p] - (g[p] - half)) - 1.0));
         let mut acc = [[_mm256_setzero_pd(); Q]; 4];
-        for coef in &self.poly.coef {
+        for coef in &self.poly.coef_paired {
             for q in 0..Q {
                 // SAFETY: 4 Q ≤ MAX_LANES values per row.
                 let k = unsafe { _mm256_loadu_pd(coef.as_ptr().add(4 * q)) };
@@ -285,8 +285,10 @@ impl Nufft1 {
             let strength = _mm256_set_pd(c[p].im, c[p].re, c[p].im, c[p].re);
             let ptr = cell.as_mut_ptr() as *mut f64;
             for (q, a) in acc[p].iter().enumerate() {
-                let lo = _mm256_permute4x64_pd::<0b01_01_00_00>(*a);
-                let hi = _mm256_permute4x64_pd::<0b11_11_10_10>(*a);
+                // `a` is [v0 v2 v1 v3] (`coef_paired`): in-lane unpacks give [v0 v0 v1 v1]
+                // and [v2 v2 v3 v3], where a cross-lane permute would cost more.
+                let lo = _mm256_unpacklo_pd(*a, *a);
+                let hi = _mm256_unpackhi_pd(*a, *a);
                 // SAFETY: `cell` holds 4 Q complex values, 8 Q f64, from `ptr`.
                 unsafe {
                     let ptr = ptr.add(8 * q);
@@ -308,7 +310,7 @@ impl Nufft1 {
         let delta = l0 - (g - half);
         let t = _mm256_set1_pd(2.0 * delta - 1.0);
         let mut acc = [_mm256_setzero_pd(); Q];
-        for coef in &self.poly.coef {
+        for coef in &self.poly.coef_paired {
             for (q, a) in acc.iter_mut().enumerate() {
                 // SAFETY: 4 Q ≤ MAX_LANES values per row.
                 let k = unsafe { _mm256_loadu_pd(coef.as_ptr().add(4 * q)) };
@@ -321,9 +323,10 @@ impl Nufft1 {
         let strength = _mm256_set_pd(c.im, c.re, c.im, c.re);
         let ptr = cell.as_mut_ptr() as *mut f64;
         for (q, a) in acc.iter().enumerate() {
-            // [v0 v0 v1 v1] and [v2 v2 v3 v3] against [re im re im]: Complex is repr(C).
-            let lo = _mm256_permute4x64_pd::<0b01_01_00_00>(*a);
-            let hi = _mm256_permute4x64_pd::<0b11_11_10_10>(*a);
+            // [v0 v0 v1 v1] and [v2 v2 v3 v3] against [re im re im] (Complex is repr(C)),
+            // by in-lane unpacks of [v0 v2 v1 v3] (`coef_paired`).
+            let lo = _mm256_unpacklo_pd(*a, *a);
+            let hi = _mm256_unpackhi_pd(*a, *a);
             // SAFETY: `cell` holds 4 Q complex values, 8 Q f64, from `ptr`.
             unsafe {
                 let p = ptr.add(8 * q);
@@ -419,6 +422,10 @@ const MAX_LANES: usize = 16;
 struct KernelPoly {
     /// `coef[m][i]`: coefficient of `t^m` in `p_i`, highest degree first.
     coef: Vec<[f64; MAX_LANES]>,
+    /// `coef` with lanes `4q + 1` and `4q + 2` swapped, so that a vector of four values comes
+    /// out of the Horner pass as `[v0 v2 v1 v3]`, which two in-lane unpacks turn into the
+    /// complex pairs `[v0 v0 v1 v1]`, `[v2 v2 v3 v3]` (the same values: the same bits).
+    coef_paired: Vec<[f64; MAX_LANES]>,
     /// Lanes evaluated per point: `w` rounded up to a multiple of 4.
     lanes: usize,
 }
@@ -469,8 +476,20 @@ impl KernelPoly {
             }
         }
         mono.reverse();
+        // Lanes 1 and 2 of every group of four swapped: the AVX2 paths' layout.
+        let coef_paired = mono
+            .iter()
+            .map(|row| {
+                let mut r = *row;
+                for q in (0..MAX_LANES).step_by(4) {
+                    r.swap(q + 1, q + 2);
+                }
+                r
+            })
+            .collect();
         Self {
             coef: mono,
+            coef_paired,
             lanes: width.div_ceil(4) * 4,
         }
     }
