@@ -84,7 +84,7 @@ fn pga_removes_a_known_quadratic_phase_error() {
         "the injected error should be visible: true residual RMS {:.3} rad",
         af.true_residual_rms_rad
     );
-    // Measured 0.067 rad: the bound π/16 is three times that.
+    // Measured 0.070 rad: the bound π/16 is nearly three times that.
     assert!(
         af.corrected_residual_rms_rad < PI / 16.0,
         "PGA leaves {:.4} rad RMS against the true residual, bound π/16 = {:.4} rad",
@@ -119,7 +119,7 @@ fn pga_removes_a_known_quadratic_phase_error() {
 
     // π/8 of QPE alone costs about 2 dB of PSLR here (MODEL.md §8: −39.6 → −37.6 dB), π/16
     // only half a dB (the lift grows as the square of the phase). PGA's residual is no pure
-    // QPE: its 0.067 rad RMS lifted the PSLR by up to 0.66 dB, more than π/16 of QPE does,
+    // QPE: its 0.070 rad RMS lifted the PSLR by up to 0.65 dB, more than π/16 of QPE does,
     // so the PSLR bound below is the π/8 lift, three times the lift measured.
     let eighth = qpe_cut(&scene, PI / 8.0);
     let sixteenth = qpe_cut(&scene, PI / 16.0);

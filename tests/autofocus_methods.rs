@@ -255,9 +255,8 @@ fn focus(
     (slc, est.track, true_track)
 }
 
-/// Map drift and minimum entropy must lower the residual and raise the coherence on every
-/// seed. PGA's result is printed, not asserted: on this clutter it diverges (README,
-/// "Autofocus"; issue 21's clutter acceptance for `+pga` is not met).
+/// Every method must lower the residual and raise the coherence on every seed (issue 21's
+/// clutter acceptance).
 fn clutter_seeds(seeds: &[u64]) {
     let n = 600;
     let mut failures = Vec::new();
@@ -282,7 +281,7 @@ fn clutter_seeds(seeds: &[u64]) {
             );
             let worse =
                 rep.corrected_residual_rms_rad >= rep.true_residual_rms_rad || after <= before;
-            if worse && method != Autofocus::Pga {
+            if worse {
                 failures.push(format!(
                     "seed {seed} {}: residual {:.3} → {:.3} rad, coherence {before:.3} → \
                      {after:.3}",
@@ -300,6 +299,53 @@ fn clutter_seeds(seeds: &[u64]) {
 /// `cargo test --release --test autofocus_methods -- --ignored`.
 #[test]
 #[ignore = "five seeds of clutter, about five minutes"]
-fn on_clutter_map_drift_and_minimum_entropy_improve_imu_geostar() {
+fn on_clutter_every_method_improves_imu_geostar() {
     clutter_seeds(&[1, 2, 3, 4, 5]);
+}
+
+/// PGA on one seed of clutter (seed 1, about 15 s): each iteration's update and its residual
+/// against the truth, through PGA's observer (the truth stays in the test), then the issue's
+/// clutter acceptance for `+pga`: the residual falls, to below π/8 as on the injected cases,
+/// and the coherence with the motion-free focus rises. With the old per-scatterer window
+/// PGA diverged here (8.73 → 49.7 rad; module docs of `focus::pga`).
+#[test]
+fn on_one_clutter_seed_pga_improves_imu_geostar() {
+    let (seed, n) = (1, 600);
+    let scene = clutter_scene(seed, n, true);
+    let reference = focus(&clutter_scene(seed, n, false), Navigation::Truth).0;
+    let (slc, track, true_track) = focus(&scene, Navigation::ImuGeostar);
+    let before = coherence(&slc, &reference);
+    let (out, est) = sarmoco::focus::pga::pga_observed(slc, &scene, &mut |e| {
+        let rep = score(e, &scene, &track, &true_track).unwrap();
+        eprintln!(
+            "iteration {}: update {:.3} rad, {} scatterers, residual {:.3} → {:.3} rad",
+            e.iterations,
+            e.update_rms_rad.last().copied().unwrap_or(0.0),
+            e.scatterers,
+            rep.true_residual_rms_rad,
+            rep.corrected_residual_rms_rad
+        );
+    })
+    .unwrap();
+    let rep = score(&est, &scene, &track, &true_track).unwrap();
+    let after = coherence(&out, &reference);
+    eprintln!(
+        "seed {seed}, imu+geostar+pga: residual {:.3} → {:.3} rad, coherence {before:.3} → \
+         {after:.3}, {} iterations (updates {:.3?} rad)",
+        rep.true_residual_rms_rad,
+        rep.corrected_residual_rms_rad,
+        rep.iterations,
+        rep.update_rms_rad
+    );
+    assert!(
+        rep.corrected_residual_rms_rad < rep.true_residual_rms_rad.min(PI / 8.0),
+        "PGA leaves {:.3} rad of {:.3} (bound π/8 = {:.3})",
+        rep.corrected_residual_rms_rad,
+        rep.true_residual_rms_rad,
+        PI / 8.0
+    );
+    assert!(
+        after > before,
+        "coherence with the motion-free focus {before:.3} → {after:.3}"
+    );
 }

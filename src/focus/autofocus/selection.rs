@@ -35,28 +35,11 @@ pub const DYNAMIC_RANGE_DB: f64 = 30.0;
 pub const RANGE_NEIGHBOURHOOD_BINS: usize = 16;
 /// Azimuth half-width of a scatterer's neighbourhood, rows.
 pub const AZIMUTH_NEIGHBOURHOOD_ROWS: usize = 16;
-/// Farthest the −10 dB extent is looked for, rows.
-pub const EXTENT_REACH_ROWS: usize = 256;
-
 /// A selected scatterer: range bin `j` and peak row `k`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Pick {
     pub j: usize,
     pub k: usize,
-}
-
-/// The −10 dB half extent of row `row` about `k`, rows (the farthest row within
-/// [`EXTENT_REACH_ROWS`] still above a tenth of the peak power).
-pub fn extent_10db(row: &[Complex32], k: usize) -> usize {
-    let peak = row[k].norm_sqr();
-    (1..=EXTENT_REACH_ROWS)
-        .filter(|&d| {
-            let lo = k.checked_sub(d).map(|i| row[i].norm_sqr()).unwrap_or(0.0);
-            let hi = row.get(k + d).map(|s| s.norm_sqr()).unwrap_or(0.0);
-            lo.max(hi) >= 0.1 * peak
-        })
-        .max()
-        .unwrap_or(0)
 }
 
 /// The scatterers of an image `[rg][az]` (`n_rg` rows of `n_az`), blocks of `block` rows

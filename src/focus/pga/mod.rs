@@ -15,13 +15,16 @@
 //! 2. **Selection, blockwise along azimuth** ([`crate::focus::autofocus::selection`]). The
 //!    image is cut into blocks of one aperture; in each, range bins by energy (within 30 dB,
 //!    at most 48), each at its brightest row, which must be its row's maximum over one
-//!    aperture, and one scatterer per 2-D neighbourhood (±16 range bins, ±its −10 dB extent
-//!    in azimuth, at least 16 rows): one target, one history, never its own range sidelobes.
-//!    On clutter this is the standard range-bin selection by energy.
+//!    aperture, and one scatterer per 2-D neighbourhood (±16 range bins, ±16 rows): one
+//!    target, one history, never its own range sidelobes. On clutter this is the standard
+//!    range-bin selection by energy.
 //! 3. **Centre shift, window, dechirp.** Each scatterer's row is circularly shifted so its peak
-//!    sits at zero, windowed (rectangle, 4× the −10 dB extent, at least 32 rows: the window
-//!    shrinks as the image focuses, Wahl's iteration), taken back to slow time as in 1, and
-//!    multiplied by `exp(+j4π (√(r² + v²τ²) − r)/λ)`. What is left over `|τ| ≤ T/2` is the
+//!    sits at zero and windowed by a rectangle. Its half-width is 4× the −10 dB half-extent of
+//!    the **sum over the scatterers** of their centre-shifted intensities (Wahl et al. 1994),
+//!    measured **contiguously** from the peak (the first row each side below a tenth of it),
+//!    within ±16 and ±256 rows: the window shrinks as the image focuses, Wahl's iteration.
+//!    The windowed row is taken back to slow time as in 1 and multiplied by
+//!    `exp(+j4π (√(r² + v²τ²) − r)/λ)`. What is left over `|τ| ≤ T/2` is the
 //!    antenna pattern times `exp(jφ(t_p + τ))`, on the pulse grid: the Doppler-to-slow-time map
 //!    `t = t_p − (r/v) s/√(1 − s²)`, `s = λ f_η/(2v)`, is done by the transform itself.
 //! 4. **Phase gradient, ML kernel with stripmap linear terms.** On a grid of `PRF/100` steps
@@ -37,8 +40,38 @@
 //!    coverage (a linear phase only moves the targets, and their true positions are unknown).
 //!    The estimate has them removed per stretch (least squares); between stretches it is
 //!    filled by cubic Hermite interpolation (value and slope continuous), where it focuses
-//!    nothing. The integrated estimate is added to the running `φ̂`, and 1–5 repeat until the
-//!    update's RMS falls below 0.01 rad (at most 8 iterations).
+//!    nothing.
+//! 6. **Guard.** The integrated update is added to the running `φ̂` only if the image it
+//!    gives is sharper: lower entropy `−Σ p ln p`, `p = |s|²/Σ|s|²`, over the whole image (the
+//!    method computes it itself; it needs no truth). Otherwise a half and then a quarter of
+//!    the update are tried (a backtracking line search on the entropy as merit function,
+//!    Nocedal & Wright ch. 3); if none sharpens, the update is rejected (its entry in
+//!    `update_rms_rad` is 0, `converged` stays false) and the loop ends. 1–6 repeat until an
+//!    applied update's RMS falls below 0.01 rad (at most 8 iterations).
+//!
+//! ## Clutter: why the window is the ensemble's and contiguous
+//!
+//! With the window taken per scatterer as the *farthest* row within ±256 still above −10 dB
+//! of its peak, PGA diverged on the dense random scene of `tests/autofocus_methods.rs` (seed
+//! 1, `imu+geostar`: residual 8.73 → 55.1 rad after the first iteration, 49.7 after eight).
+//! In clutter some neighbour within ±256 rows is always above −10 dB, so the windows were
+//! ±216 rows on average (most at the ±256 cap), while the defocused responses were ±5 rows
+//! (the summed intensity's −10 dB half-extent). Each window held several other scatterers. A
+//! neighbour `δt` away, dechirped about the wrong centre, is a tone of `K_a δt` Hz where
+//! its own aperture is, i.e. at `τ ≈ δt`: together the neighbours look like a residual chirp
+//! of rate `K_a` over the edges of every history, where the selected scatterer's two-way
+//! pattern is weak. The gradient estimate is biased toward that chirp, a large quadratic
+//! (seed 1's first update was +101 rad at the ends and −57 rad in the middle of the stretch,
+//! against a true residual of −18 and +12). With the contiguous ensemble window (±20 rows on
+//! that image, ±16 once focused) the first update leaves 0.29 rad and the loop stops at 0.23
+//! rad, where the guard rejects a further 0.03-rad update. On the point scenes the window
+//! hardly changes (the −10 dB extent of an isolated target is contiguous; ±16 to ±28 rows
+//! either way), and no result moved by more than 0.002 rad (README, "Autofocus compared").
+//!
+//! Phase curvature autofocus (Wahl, Jakowatz, Thompson, Ghiglia 1994), which needs no `β_n`,
+//! would not have helped: the bias is in the histories themselves, and the neighbours' chirp
+//! has a curvature of its own. Once each window holds one scatterer, the joint `γ`/`β_n`
+//! estimate stitches the overlapping stripmap histories as it does on the point scenes.
 //!
 //! The estimate never reads the true track; nothing here can. How it compares with the true
 //! residual phase is scored afterwards, by [`crate::quality::autofocus`].
@@ -53,10 +86,17 @@
 //! - Phase only: a range walk of the envelope (e.g. the IMU's metre drift within an aperture,
 //!   or no MoCo at all in `none+pga`) is not corrected, and those images stay unfocused.
 //! - Stretches with no bright scatterer get no information; targets there keep their focus.
+//! - On clutter a window still holds what lies within ±16 rows of its peak: on the test scene
+//!   the estimate stops about 0.2 rad RMS from the truth.
 //!
 //! ## References
 //! - D. E. Wahl, P. H. Eichel, D. C. Ghiglia, C. V. Jakowatz, "Phase gradient autofocus — a
-//!   robust tool for high resolution SAR phase correction", IEEE TAES 30(3), 1994.
+//!   robust tool for high resolution SAR phase correction", IEEE TAES 30(3), 1994 (the window
+//!   from the summed centre-shifted intensity, shrinking with each iteration).
+//! - D. E. Wahl, C. V. Jakowatz, P. A. Thompson, D. C. Ghiglia, "New approach to strip-map
+//!   SAR autofocus", IEEE DSP Workshop 1994 (phase curvature autofocus).
+//! - J. Nocedal, S. J. Wright, *Numerical Optimization*, 2nd ed., Springer 2006, ch. 3
+//!   (backtracking line search).
 //! - C. V. Jakowatz, D. E. Wahl, "Eigenvector method for maximum-likelihood estimation of
 //!   phase errors in SAR imagery", JOSA A 10(12), 1993; Jakowatz et al., *Spotlight-Mode SAR*,
 //!   1996, ch. 4 (the ML phase-difference kernel).
@@ -66,7 +106,7 @@
 //!   in the phase-history domain).
 
 use super::Slc;
-use super::autofocus::selection::{self, extent_10db};
+use super::autofocus::selection;
 use super::autofocus::slow_time::{Geometry, Rows, range_of};
 use super::autofocus::{AutofocusEstimate, to_pulses};
 use crate::numerics::fft::{FftPair, bin_frequency_hz};
@@ -81,6 +121,10 @@ use std::f64::consts::PI;
 pub const MAX_ITERATIONS: usize = 8;
 /// Stop when the RMS of an iteration's update is below this, rad.
 pub const CONVERGED_RMS_RAD: f64 = 0.01;
+/// Fractions of an update tried in turn by the guard (module docs, step 6).
+const GUARD_STEPS: [f64; 3] = [1.0, 0.5, 0.25];
+/// Samples per chunk of the entropy sum.
+const ENTROPY_CHUNK: usize = 1 << 14;
 /// Window: this many times the −10 dB half-extent each side, within these bounds (rows).
 const WINDOW_EXTENT_FACTOR: usize = 4;
 const WINDOW_MIN_ROWS: usize = 32;
@@ -115,12 +159,11 @@ fn history(
         std::sync::Arc<dyn rustfft::Fft<f64>>,
     ),
     grid_step: usize,
+    half_w: usize,
 ) -> Option<Scatterer> {
     let row = &image[j * n_az..(j + 1) * n_az];
     let n_h = fft.0.len();
-    let reach = WINDOW_MAX_ROWS / 2;
-    let extent = extent_10db(row, k_p).min(reach);
-    let half_w = ((WINDOW_EXTENT_FACTOR * extent).max(WINDOW_MIN_ROWS / 2)).min(reach) as isize;
+    let half_w = half_w as isize;
     let mut buf = vec![Complex64::new(0.0, 0.0); n_h];
     for d in -half_w..=half_w {
         let k = k_p as isize + d;
@@ -187,6 +230,53 @@ fn history(
     })
 }
 
+/// The window half-width, rows (module docs, step 3): the centre-shifted intensities of the
+/// picks summed (Wahl et al. 1994), the contiguous −10 dB half-extent of that sum about its
+/// peak, times [`WINDOW_EXTENT_FACTOR`], within the window bounds. Contiguous and over the
+/// ensemble, so that on clutter a neighbour above −10 dB does not widen the window to take it
+/// in.
+fn window_half_rows(image: &[Complex32], n_az: usize, picks: &[selection::Pick]) -> usize {
+    let reach = WINDOW_MAX_ROWS / 2;
+    let mut sum = vec![0.0f64; 2 * reach + 1];
+    for p in picks {
+        let row = &image[p.j * n_az..(p.j + 1) * n_az];
+        for (i, acc) in sum.iter_mut().enumerate() {
+            let k = p.k as isize + i as isize - reach as isize;
+            if k >= 0 && (k as usize) < n_az {
+                *acc += row[k as usize].norm_sqr() as f64;
+            }
+        }
+    }
+    let floor = 0.1 * sum[reach];
+    let extent = (1..=reach)
+        .find(|&d| sum[reach - d] < floor && sum[reach + d] < floor)
+        .unwrap_or(reach);
+    (WINDOW_EXTENT_FACTOR * extent).clamp(WINDOW_MIN_ROWS / 2, reach)
+}
+
+/// Image entropy `−Σ p ln p`, `p = |s|²/Σ|s|²` (nats): lower is sharper. PGA's guard
+/// (module docs, step 6). Summed in fixed chunks, in order, so that the guard's decisions do
+/// not depend on how the threads shared the work (same scene and seed, same numbers).
+fn entropy_nats(image: &[Complex32]) -> f64 {
+    let partial: Vec<(f64, f64)> = image
+        .par_chunks(ENTROPY_CHUNK)
+        .map(|chunk| {
+            chunk.iter().fold((0.0, 0.0), |(t, q), s| {
+                let p = s.norm_sqr() as f64;
+                (t + p, q + if p > 0.0 { p * p.ln() } else { 0.0 })
+            })
+        })
+        .collect();
+    let (total, plogp) = partial
+        .iter()
+        .fold((0.0, 0.0), |(t, q), &(a, b)| (t + a, q + b));
+    if total > 0.0 {
+        total.ln() - plogp / total
+    } else {
+        0.0
+    }
+}
+
 /// Joint ML estimate of the gradient `γ(g)` and each scatterer's phase step (module docs,
 /// step 4). Returns `γ` per grid interval (0 where nothing is seen).
 fn joint_gradient(scatterers: &[Scatterer], n_grid: usize) -> Vec<f64> {
@@ -239,6 +329,16 @@ fn joint_gradient(scatterers: &[Scatterer], n_grid: usize) -> Vec<f64> {
 
 /// Phase gradient autofocus, stripmap (module docs). Reads only the image and the radar.
 pub fn pga(slc: Slc, scene: &Scene) -> Result<(Slc, AutofocusEstimate), String> {
+    pga_observed(slc, scene, &mut |_| {})
+}
+
+/// [`pga`], handing the running estimate to `observe` after every iteration (a caller's
+/// observer, e.g. a test scoring each iteration against a truth the method never sees).
+pub fn pga_observed(
+    slc: Slc,
+    scene: &Scene,
+    observe: &mut dyn FnMut(&AutofocusEstimate),
+) -> Result<(Slc, AutofocusEstimate), String> {
     let geo = Geometry::new(scene);
     let (n_az, n_rg) = (slc.grid.n_az, slc.grid.n_rg);
     if n_az < 4 || n_rg < 1 {
@@ -265,10 +365,12 @@ pub fn pga(slc: Slc, scene: &Scene) -> Result<(Slc, AutofocusEstimate), String> 
     let mut covered_grid = vec![false; n_grid];
     // φ̂ = 0 gives the input image back, as `[rg][az]` rows.
     let mut image = rows.compress(&phase_pulse, &geo, &az);
+    let mut entropy = entropy_nats(&image);
     let (mut iterations, mut converged, mut updates, mut n_scat) = (0, false, Vec::new(), 0);
     while iterations < MAX_ITERATIONS {
         iterations += 1;
         let picks = selection::select(&image, n_az, n_rg, block);
+        let half_w = window_half_rows(&image, n_az, &picks);
         let scatterers: Vec<Scatterer> = picks
             .par_iter()
             .filter_map(|&selection::Pick { j, k }| {
@@ -281,6 +383,7 @@ pub fn pga(slc: Slc, scene: &Scene) -> Result<(Slc, AutofocusEstimate), String> 
                     &geo,
                     &fft,
                     grid_step,
+                    half_w,
                 )
             })
             .collect();
@@ -304,14 +407,42 @@ pub fn pga(slc: Slc, scene: &Scene) -> Result<(Slc, AutofocusEstimate), String> 
             update[g] = update[g - 1] + gamma[g - 1];
         }
         let rms = detrended_rms(&mut update, &stretches(&covered_grid));
-        updates.push(rms);
-        phase_grid
-            .iter_mut()
-            .zip(&update)
-            .for_each(|(p, u)| *p += u);
-        phase_pulse = to_pulses(&phase_grid, grid_step, n_az);
-        image = rows.compress(&phase_pulse, &geo, &az);
-        if rms < CONVERGED_RMS_RAD {
+        // The guard (module docs, step 6): the update, or a half or a quarter of it, must
+        // sharpen the image; otherwise it is rejected and the loop ends.
+        let mut accepted = None;
+        for step in GUARD_STEPS {
+            let trial: Vec<f64> = phase_grid
+                .iter()
+                .zip(&update)
+                .map(|(p, u)| p + step * u)
+                .collect();
+            let trial_pulse = to_pulses(&trial, grid_step, n_az);
+            let trial_image = rows.compress(&trial_pulse, &geo, &az);
+            let e = entropy_nats(&trial_image);
+            if e < entropy {
+                accepted = Some((step, trial, trial_pulse, trial_image, e));
+                break;
+            }
+        }
+        let Some((step, trial, trial_pulse, trial_image, e)) = accepted else {
+            updates.push(0.0);
+            break;
+        };
+        updates.push(step * rms);
+        (phase_grid, phase_pulse, image, entropy) = (trial, trial_pulse, trial_image, e);
+        observe(&AutofocusEstimate {
+            method: Autofocus::Pga,
+            phase_rad: phase_pulse.clone(),
+            covered: (0..n_az)
+                .map(|k| covered_grid[(k / grid_step).min(n_grid - 1)])
+                .collect(),
+            iterations,
+            converged: false,
+            update_rms_rad: updates.clone(),
+            scatterers: n_scat,
+            seconds: 0.0,
+        });
+        if step * rms < CONVERGED_RMS_RAD {
             converged = true;
             break;
         }
