@@ -170,7 +170,17 @@ impl EntropyProblem {
     pub fn entropy_and_gradient(&self, phase_rad: &[f64]) -> (f64, Vec<f64>) {
         let n = self.n_az;
         let mut img = self.image(phase_rad);
-        let total: f64 = img.par_iter().map(|s| s.norm_sqr()).sum();
+        // Sums per row, then in order: rayon's `sum` groups the terms as the threads happened
+        // to share the work, and L-BFGS turns those last-bit differences into different
+        // iterates (same scene and seed, same numbers).
+        let row_sums = |f: &(dyn Fn(&Complex64) -> f64 + Sync)| -> f64 {
+            let rows: Vec<f64> = img
+                .par_chunks(n)
+                .map(|r| r.iter().map(f).sum::<f64>())
+                .collect();
+            rows.iter().sum()
+        };
+        let total = row_sums(&|s| s.norm_sqr());
         if total <= 0.0 || total.is_nan() {
             return (0.0, vec![0.0; n]);
         }
@@ -178,7 +188,7 @@ impl EntropyProblem {
             let p = x / total;
             if p > 0.0 { p * p.ln() } else { 0.0 }
         };
-        let entropy = -img.par_iter().map(|s| plogp(s.norm_sqr())).sum::<f64>();
+        let entropy = -row_sums(&|s| plogp(s.norm_sqr()));
         // w ⊙ I in place, then A^H per row.
         img.par_iter_mut().for_each(|s| {
             let x = s.norm_sqr();
