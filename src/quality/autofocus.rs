@@ -67,9 +67,10 @@ pub fn description(method: Autofocus) -> &'static str {
         Autofocus::None => "no autofocus",
         Autofocus::Pga => {
             "stripmap phase gradient autofocus: blockwise scatterer selection (one per 2-D \
-             neighbourhood, range bins by energy), centre shift, window, dechirped phase \
-             history, ML phase-difference kernel with per-scatterer linear terms estimated \
-             jointly, correction in slow time"
+             neighbourhood, range bins by energy), centre shift, one window from the summed \
+             intensities' contiguous -10 dB extent, dechirped phase history, ML \
+             phase-difference kernel with per-scatterer linear terms estimated jointly, \
+             correction in slow time, an update kept only if it lowers the image entropy"
         }
         Autofocus::MapDrift => {
             "multi-aperture map drift: overlapping slow-time subapertures, the azimuth \
