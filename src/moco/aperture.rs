@@ -90,8 +90,17 @@
 //!   is 0.02 rad at the band edge for `dy = 5 m`, small beside that error's own phase.
 //! - Only the residual's phase is corrected: `δr` is millimetres, far below a range cell, so
 //!   its range migration is not.
-//! - The surface height `h` enters as an argument (0, the flat reference, today); a DEM gives
-//!   `h` per range bin, and second-order MoCo must then use the same `h` for `C`.
+//! - The surface height `h` enters as an argument (0, the flat reference) when the DEM is
+//!   flat. With a DEM (`processing.dem`) both points of `δr` lie on it: `C` at each time
+//!   sample is the DEM point of the range bin at that pulse, `(v t, y, h(v t, y))` with
+//!   `y² + (H − h)² = r²` (the point second-order MoCo uses, [`super::los_error_on_dem_m`]),
+//!   and the target seen at squint `φ` is the DEM point of the same range bin at
+//!   `x_T = v t + r tan φ`, still at nominal range `r / cos φ`. On a hill the height under the
+//!   beam changes across the aperture (by 41 m over ±270 m at the top of the default 300 m
+//!   hill), which a beam-centre height cannot hold: this is the topography- and
+//!   aperture-dependent part of the residual. It costs one DEM point per subaperture and time
+//!   sample (`(N + 1) L` per range bin), so the flat DEM keeps the one-square-root form.
+//!   [`Sata::apply_reference`] is the flat-surface reference.
 
 //! ## References
 //!
@@ -191,6 +200,9 @@ pub struct Sata {
     wavenumber_rad_per_m: f64,
     /// Surface height of the residual's geometry (0: the flat reference surface).
     height_m: f64,
+    /// A DEM that is not flat, and the nominal along-track position of every time sample.
+    dem: Option<crate::scene::topography::Dem>,
+    nominal_x_m: Vec<f64>,
     /// Per time sample `m` (pulse `k_m = m n_az / L`): `x̂ − v t`, `ŷ`, `ẑ`.
     offset_x_m: Vec<f64>,
     cross_m: Vec<f64>,
@@ -276,6 +288,10 @@ impl Sata {
             residual,
             wavenumber_rad_per_m: 4.0 * PI / lambda,
             height_m,
+            dem: (!g.dem.is_flat()).then(|| g.dem.clone()),
+            nominal_x_m: (0..len)
+                .map(|m| g.speed_mps * m as f64 * step / prf)
+                .collect(),
             offset_x_m,
             cross_m,
             up_m,
@@ -372,16 +388,21 @@ impl Sata {
     fn phases(&self, r_m: f64, s: &mut SataScratch) {
         let dz = self.altitude_m() - self.height_m;
         let ground_m = (r_m * r_m - dz * dz).max(0.0).sqrt();
+        if let Some(dem) = &self.dem {
+            return self.phases_on_dem(dem, r_m, (ground_m, self.height_m), s);
+        }
         // |P̂ − C|² and |P̂ − C| − r per time sample: shared by every subaperture.
-        for (((c2, c), (&y, &z)), &dx) in s
-            .centre_m2
-            .iter_mut()
-            .zip(s.centre_m.iter_mut())
-            .zip(self.cross_m.iter().zip(&self.up_m))
-            .zip(&self.offset_x_m)
-        {
-            *c2 = dx * dx + (y - ground_m).powi(2) + (z - self.height_m).powi(2);
-            *c = c2.sqrt() - r_m;
+        if self.dem.is_none() {
+            for (((c2, c), (&y, &z)), &dx) in s
+                .centre_m2
+                .iter_mut()
+                .zip(s.centre_m.iter_mut())
+                .zip(self.cross_m.iter().zip(&self.up_m))
+                .zip(&self.offset_x_m)
+            {
+                *c2 = dx * dx + (y - ground_m).powi(2) + (z - self.height_m).powi(2);
+                *c = c2.sqrt() - r_m;
+            }
         }
         let k = self.wavenumber_rad_per_m;
         for (sub, phases) in self
@@ -402,6 +423,40 @@ impl Sata {
                 // δr = (|P̂ − T| − r/cos φ) − (|P̂ − C| − r).
                 let at_angle = (c2 + a * dx + b2).max(0.0).sqrt() - nominal_m;
                 *p = (k * (at_angle - c)) as f32;
+            }
+        }
+    }
+
+    /// [`Self::phases`] on a DEM that is not flat: `C` and `T` are DEM points (module doc,
+    /// Limits); `flat` is the flat-surface point, used inside the nadir.
+    fn phases_on_dem(
+        &self,
+        dem: &crate::scene::topography::Dem,
+        r_m: f64,
+        flat: (f64, f64),
+        s: &mut SataScratch,
+    ) {
+        let h = self.altitude_m();
+        let dist = |m: usize, x: f64| {
+            let (y, z) = dem.ground_point(x, r_m, h).unwrap_or(flat);
+            let x_hat = self.nominal_x_m[m] + self.offset_x_m[m];
+            ((x_hat - x).powi(2) + (self.cross_m[m] - y).powi(2) + (self.up_m[m] - z).powi(2))
+                .sqrt()
+        };
+        for (m, c) in s.centre_m.iter_mut().enumerate() {
+            *c = dist(m, self.nominal_x_m[m]) - r_m;
+        }
+        let k = self.wavenumber_rad_per_m;
+        for (sub, phases) in self
+            .subapertures
+            .iter()
+            .zip(s.phases.chunks_exact_mut(self.len))
+        {
+            let t = sub.tan_squint;
+            let nominal_m = r_m * (1.0 + t * t).sqrt();
+            for (m, p) in phases.iter_mut().enumerate() {
+                let at_angle = dist(m, self.nominal_x_m[m] + r_m * t) - nominal_m;
+                *p = (k * (at_angle - s.centre_m[m])) as f32;
             }
         }
     }

@@ -17,7 +17,16 @@
 //!   after RCMC, back in azimuth time (the accurate order of MODEL.md §6), so that the
 //!   correction meets each target in the range bin it has been migrated to.
 //!
-//! Assumptions: targets on the ground plane `z = 0` for the second-order geometry; the
+//! **Topography** (`processing.dem`): with a DEM that is not flat, `T(r)` is the DEM point at
+//! zero Doppler and slant range `r` from the nominal track at each pulse,
+//! `T = (v t, y, h(v t, y))` with `y² + (H − h)² = r²`
+//! ([`crate::scene::topography::ground_point`]), for the first-order reference range and every
+//! second-order range bin alike: the LOS angle `θ` then follows the terrain's height, and the
+//! `dy sin θ − dz cos θ` error of an elevated target is corrected (issue 18). Each DEM point
+//! costs a few height lookups per pulse and bin, so the flat DEM keeps the one-square-root
+//! path below, bit for bit.
+//!
+//! Assumptions: targets on the DEM (on `z = 0` without one) for the second-order geometry; the
 //! correction uses the LOS at beam centre, so an aperture-dependent residual of about
 //! `dy sin θ · φ²/2` is left (MODEL.md §6), which [`aperture`] (SATA, `processing.moco =
 //! "sata"`) removes after second order; along-track errors enter only through `Δr`, they are
@@ -44,6 +53,26 @@ pub fn los_error_m(estimated_m: &[f64; 3], nominal_m: &[f64; 3], r_m: f64) -> f6
     dist(estimated_m) - dist(nominal_m)
 }
 
+/// Exact LOS error `|P̂ − T| − |P_nom − T|` to the DEM point `T` at zero Doppler and slant
+/// range `r_m` from `nominal_m` (module doc, "Topography"); the flat-ground form inside the
+/// nadir.
+pub fn los_error_on_dem_m(
+    estimated_m: &[f64; 3],
+    nominal_m: &[f64; 3],
+    r_m: f64,
+    dem: &crate::scene::topography::Dem,
+) -> f64 {
+    let Some((y, z)) = dem.ground_point(nominal_m[0], r_m, nominal_m[2]) else {
+        return los_error_m(estimated_m, nominal_m, r_m);
+    };
+    let target = [nominal_m[0], y, z];
+    let dist = |p: &[f64; 3]| {
+        let d = [p[0] - target[0], p[1] - target[1], p[2] - target[2]];
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+    };
+    dist(estimated_m) - dist(nominal_m)
+}
+
 /// The estimated track's geometry, as the two MoCo steps need it.
 #[derive(Debug, Clone)]
 pub struct MocoGeometry {
@@ -56,6 +85,8 @@ pub struct MocoGeometry {
     pub carrier_hz: f64,
     /// `Δr_ref(t_k)`, cached: both steps need it for every pulse.
     reference_los_m: Vec<f64>,
+    /// The processor's DEM (`processing.dem`; flat by default).
+    pub dem: crate::scene::topography::Dem,
 }
 
 impl MocoGeometry {
@@ -68,6 +99,7 @@ impl MocoGeometry {
             reference_range_m: scene.swath.reference_range_m(),
             carrier_hz: scene.radar.carrier_hz,
             reference_los_m: Vec::new(),
+            dem: scene.processing.dem.clone(),
         };
         g.reference_los_m = (0..g.estimated_m.len())
             .map(|k| g.los_error_m(k, g.reference_range_m))
@@ -83,9 +115,12 @@ impl MocoGeometry {
         ]
     }
 
-    /// `Δr(t_k; r)`.
+    /// `Δr(t_k; r)`, to the DEM point of range `r` (module doc).
     pub fn los_error_m(&self, k: usize, r_m: f64) -> f64 {
-        los_error_m(&self.estimated_m[k], &self.nominal_m(k), r_m)
+        if self.dem.is_flat() {
+            return los_error_m(&self.estimated_m[k], &self.nominal_m(k), r_m);
+        }
+        los_error_on_dem_m(&self.estimated_m[k], &self.nominal_m(k), r_m, &self.dem)
     }
 
     /// `Δr_ref(t_k)` at the reference range.
@@ -158,6 +193,8 @@ pub struct SecondOrder {
     offset_m2: Vec<f64>,
     cross_m: Vec<f64>,
     reference_los_m: Vec<f64>,
+    /// With a DEM that is not flat, the geometry itself: each bin's DEM point per pulse.
+    terrain: Option<MocoGeometry>,
 }
 
 impl SecondOrder {
@@ -176,6 +213,7 @@ impl SecondOrder {
             offset_m2,
             cross_m: g.estimated_m.iter().map(|p| p[1]).collect(),
             reference_los_m: g.reference_los_m.clone(),
+            terrain: (!g.dem.is_flat()).then(|| g.clone()),
         }
     }
 
@@ -191,6 +229,12 @@ impl SecondOrder {
             self.offset_m2.len()
         );
         let scale = 4.0 * PI * self.carrier_hz / C_MPS;
+        if let Some(g) = &self.terrain {
+            for (k, p) in phases.iter_mut().enumerate() {
+                *p = scale * (g.los_error_m(k, r_m) - self.reference_los_m[k]);
+            }
+            return rotate(series, phases);
+        }
         let h = self.altitude_m;
         let ground_m = (r_m * r_m - h * h).max(0.0).sqrt();
         #[cfg(target_arch = "x86_64")]
@@ -256,6 +300,7 @@ mod tests {
             reference_range_m: r_ref,
             carrier_hz: f0,
             reference_los_m: Vec::new(),
+            dem: Default::default(),
         };
         g.reference_los_m = (0..64).map(|k| g.los_error_m(k, r_ref)).collect();
         let r = 8_900.0;

@@ -8,12 +8,12 @@
 //!
 //! The echo side: the seed (it draws the turbulence of the true track and the receiver noise),
 //! the radar, the platform, the swath (and with them the data grid), the receiver noise, the
-//! true motion, the targets, the surfaces and the echo method (`[[surfaces]]`, `[echo]`), the range window and filter of range compression (MODEL.md
+//! true motion, the targets, the surfaces, the terrain (`[topography]`) and the echo method (`[[surfaces]]`, `[echo]`), the range window and filter of range compression (MODEL.md
 //! §2–3, §7), and the test hook `processing.azimuth_phase_error`, which is multiplied into the
 //! raw pulses. Everything else is read only after the echo: the geodetic anchor `[geo]` (RDSS
 //! and the SICD files), the navigation sensors and their fusion, the strategies, the azimuth processing (window, MoCo order, focusers, RCMC, SRC,
 //! chips, backprojection region, the matched filter's `azimuth_qpe_rad`, map drift's
-//! subapertures) and the scoring rules.
+//! subapertures, the processor's DEM `processing.dem*`) and the scoring rules.
 
 use super::{Processing, Scene};
 
@@ -40,6 +40,7 @@ impl EchoKey {
             strategies: _,
             targets,
             surfaces,
+            topography,
             echo,
             geo: _,
             coherence_window: _,
@@ -63,6 +64,7 @@ impl EchoKey {
             bp_chip_azimuth_m: _,
             bp_chip_range_m: _,
             azimuth_qpe_rad: _,
+            dem: _,
         } = processing;
         EchoKey(format!(
             "{:?}",
@@ -78,7 +80,7 @@ impl EchoKey {
                 range_filter,
                 azimuth_phase_error,
                 surfaces,
-                echo
+                (topography, echo)
             )
         ))
     }

@@ -18,6 +18,7 @@ pub mod raw;
 pub mod sensors;
 pub mod strategy;
 pub mod surface;
+pub mod topography;
 mod types;
 pub mod validate;
 
@@ -51,6 +52,11 @@ pub const BUILTIN_SCENES: &[(&str, &str, &str)] = &[
         "extended",
         "the paper's motion over builtin:fields: ~1 million scatterers, 5 corner reflectors",
         include_str!("../../scenes/extended.toml"),
+    ),
+    (
+        "terrain",
+        "the paper's motion over a 300 m hill: targets on its top, flanks, feet and the flat",
+        include_str!("../../scenes/terrain.toml"),
     ),
     (
         "bench",
@@ -98,6 +104,9 @@ pub struct Scene {
     pub targets: Vec<Target>,
     /// Distributed surfaces (`[[surfaces]]`, [`surface`]); empty for point-target scenes.
     pub surfaces: Vec<surface::Surface>,
+    /// The terrain (`[topography]`, [`topography`]): the truth the echo sees. The processor
+    /// sees `processing.dem` only.
+    pub topography: topography::HeightField,
     /// How the echo is synthesised (`[echo]`).
     pub echo: surface::EchoSettings,
     /// Windows of the image-domain coherence, `[azimuth, range]` pixels
@@ -299,6 +308,7 @@ pub fn load_tree(name_or_path: &str, overrides: &[String]) -> Result<toml::Table
     let mut tree = parse_tree(&text, overrides).map_err(|e| mark_override(e, overrides))?;
     if let Some(dir) = scene_dir(name_or_path) {
         surface::resolve_paths(&mut tree, &dir);
+        topography::resolve_paths(&mut tree, &dir);
     }
     Ok(tree)
 }

@@ -35,6 +35,7 @@ pub struct RawScene {
     pub surfaces: Vec<super::surface::RawSurface>,
     #[serde(default)]
     pub echo: super::surface::RawEchoSettings,
+    pub topography: Option<super::topography::RawTopography>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -86,6 +87,13 @@ pub struct RawProcessing {
     pub azimuth_phase_error_rad: Option<f64>,
     pub azimuth_phase_error_cycles: Option<f64>,
     pub map_drift_subapertures: Option<i64>,
+    pub dem: Option<String>,
+    pub dem_origin_m: Option<[f64; 2]>,
+    pub dem_pixel_m: Option<[f64; 2]>,
+    pub dem_height_scale_m: Option<f64>,
+    pub dem_height_offset_m: Option<f64>,
+    pub dem_error_std_m: Option<f64>,
+    pub dem_error_correlation_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, Default, Deserialize)]
@@ -195,4 +203,6 @@ pub struct RawTarget {
     pub name: Option<String>,
     pub position_m: [f64; 3],
     pub amplitude: Option<f64>,
+    /// Put the target on `[topography]`: its z becomes the terrain height at (x, y).
+    pub on_terrain: Option<bool>,
 }

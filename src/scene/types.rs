@@ -183,6 +183,9 @@ pub struct Processing {
     /// Map drift (`+md`): subapertures per synthetic aperture (`processing.map_drift_subapertures`,
     /// 2 to 16, default 6; 2 models a quadratic per aperture, more resolve higher orders).
     pub map_drift_subapertures: usize,
+    /// The processor's DEM (`processing.dem`, [`super::topography::dem`]): the only heights
+    /// MoCo and focusing see.
+    pub dem: super::topography::Dem,
 }
 
 /// When a measured target counts as defocused (MODEL.md §8, "the PSLR trap"): its PSLR and

@@ -187,6 +187,7 @@ fn after_echo_key(scene: &Scene) -> String {
         strategies: _,
         targets,
         surfaces,
+        topography,
         echo,
         geo: _,
         coherence_window,
@@ -204,7 +205,7 @@ fn after_echo_key(scene: &Scene) -> String {
             motion,
             targets,
             surfaces,
-            echo,
+            (topography, echo),
             coherence_window
         )
     )

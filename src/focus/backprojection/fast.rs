@@ -73,6 +73,8 @@ pub struct TilePixels {
     pub dx: Vec<f32>,
     /// Ground cross-track offset `y − y_c`, m.
     pub dy: Vec<f32>,
+    /// Height offset `z − z_c`, m (0 on flat ground).
+    pub dz: Vec<f32>,
     /// `|δ|²`, m² (formed in f64).
     pub d2: Vec<f32>,
     /// 1 for a pixel to form, 0 for padding and pixels inside the nadir.
@@ -85,6 +87,8 @@ pub struct PulseConsts {
     /// `X_c − P̂` along track and across, m, and `R_c`, `R_c²`.
     pub ax: f32,
     pub ay: f32,
+    /// `z_c − ẑ`, m.
+    pub az: f32,
     pub rc: f32,
     pub rc2: f32,
     /// `1 / R_c`.
@@ -168,6 +172,7 @@ pub fn accumulate_on(
     let n = px.dx.len();
     assert!(
         px.dy.len() == n
+            && px.dz.len() == n
             && px.d2.len() == n
             && px.valid.len() == n
             && acc_re.len() == n
@@ -238,7 +243,8 @@ fn accumulate_portable(
     count: &mut [f32],
 ) {
     let n = px.dx.len();
-    let (dx, dy, d2, valid) = (&px.dx[..n], &px.dy[..n], &px.d2[..n], &px.valid[..n]);
+    let (dx, dy, dz) = (&px.dx[..n], &px.dy[..n], &px.dz[..n]);
+    let (d2, valid) = (&px.d2[..n], &px.valid[..n]);
     let (acc_re, acc_im, count) = (&mut acc_re[..n], &mut acc_im[..n], &mut count[..n]);
     let last_entry = table.len() as i32 - 1;
     let rounder_bits = ROUNDER.to_bits() as i32;
@@ -254,7 +260,7 @@ fn accumulate_portable(
     const C8: f32 = 1.0 / 40_320.0;
     for i in 0..n {
         // Range offset from the centre, exactly (module doc).
-        let num = 2.0 * (c.ax * dx[i] + c.ay * dy[i]) + d2[i];
+        let num = 2.0 * (c.ax * dx[i] + c.ay * dy[i] + c.az * dz[i]) + d2[i];
         let dr = num / (c.rc + (c.rc2 + num).sqrt());
         // Beam position and weight; zero outside the main lobe. Integers come from the bits
         // of `x + ROUNDER` (round to nearest), not from `as i32`, whose saturating semantics
@@ -324,7 +330,8 @@ fn accumulate_portable(
 struct Tile {
     rows: Range<usize>,
     cols: Range<usize>,
-    centre_m: [f64; 2],
+    /// `[x_c, y_c, z_c]`, m.
+    centre_m: [f64; 3],
     /// Along-track extent of its rows, m.
     x_span_m: (f64, f64),
     /// The largest `|δ|`, m.
@@ -345,33 +352,52 @@ impl Tile {
             .clone()
             .map(|k| projector.x_m(region.rows.start + k))
             .collect();
-        let ys: Vec<Option<f64>> = cols.clone().map(|j| prepared.ground[j]).collect();
-        let (y_lo, y_hi) = ys
-            .iter()
-            .flatten()
-            .fold(None, |acc: Option<(f64, f64)>, &y| {
-                Some(acc.map_or((y, y), |(lo, hi)| (lo.min(y), hi.max(y))))
-            })?;
+        // Each pixel's [y, z], on flat ground or on the DEM (`super::terrain`).
+        let points: Vec<Vec<Option<[f64; 2]>>> = rows
+            .clone()
+            .map(|k| cols.clone().map(|j| prepared.point(k, j)).collect())
+            .collect();
+        let span = |axis: usize| {
+            points
+                .iter()
+                .flatten()
+                .flatten()
+                .fold(None, |acc: Option<(f64, f64)>, p| {
+                    let v = p[axis];
+                    Some(acc.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))))
+                })
+        };
+        let (y_lo, y_hi) = span(0)?;
+        let (z_lo, z_hi) = span(1)?;
         let x_span_m = (xs[0], xs[xs.len() - 1]);
-        let centre_m = [0.5 * (x_span_m.0 + x_span_m.1), 0.5 * (y_lo + y_hi)];
-        let n = (xs.len() * ys.len()).div_ceil(LANES) * LANES;
+        let centre_m = [
+            0.5 * (x_span_m.0 + x_span_m.1),
+            0.5 * (y_lo + y_hi),
+            0.5 * (z_lo + z_hi),
+        ];
+        let width = cols.len();
+        let n = (xs.len() * width).div_ceil(LANES) * LANES;
         let mut pixels = TilePixels {
             dx: vec![0.0; n],
             dy: vec![0.0; n],
+            dz: vec![0.0; n],
             d2: vec![0.0; n],
             valid: vec![0.0; n],
         };
         let mut half_diagonal_m = 0.0f64;
         for (a, &x) in xs.iter().enumerate() {
-            for (b, y) in ys.iter().enumerate() {
-                let Some(y) = y else { continue };
-                let i = a * ys.len() + b;
-                let (dx, dy) = (x - centre_m[0], y - centre_m[1]);
+            for (b, p) in points[a].iter().enumerate() {
+                let Some([y, z]) = p else { continue };
+                let i = a * width + b;
+                let (dx, dy, dz) = (x - centre_m[0], y - centre_m[1], z - centre_m[2]);
+                // On flat ground dz = 0 and these are the bits of the plane's offsets.
+                let d2 = dx * dx + dy * dy + dz * dz;
                 pixels.dx[i] = dx as f32;
                 pixels.dy[i] = dy as f32;
-                pixels.d2[i] = (dx * dx + dy * dy) as f32;
+                pixels.dz[i] = dz as f32;
+                pixels.d2[i] = d2 as f32;
                 pixels.valid[i] = 1.0;
-                half_diagonal_m = half_diagonal_m.max((dx * dx + dy * dy).sqrt());
+                half_diagonal_m = half_diagonal_m.max(d2.sqrt());
             }
         }
         Some(Tile {
@@ -448,7 +474,7 @@ fn tile_sum(
     let (mut re, mut im, mut count) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
     let window_len = prepared.window_len;
     let cycles_per_m = projector.carrier_rad_per_m / TAU;
-    let [xc, yc] = tile.centre_m;
+    let [xc, yc, zc] = tile.centre_m;
     for p in prepared.p0..prepared.p1 {
         let apc = &projector.track_m[p];
         // The smallest |dx| over the tile's rows: skip pulses that see none of them.
@@ -463,7 +489,7 @@ fn tile_sum(
         if min_dx > projector.half_aperture_m {
             continue;
         }
-        let (ax, ay, az) = (xc - apc[0], yc - apc[1], -apc[2]);
+        let (ax, ay, az) = (xc - apc[0], yc - apc[1], zc - apc[2]);
         let rc2 = ax * ax + ay * ay + az * az;
         let rc = rc2.sqrt();
         // Every pixel has |u| ≥ (La/λ) min|dx| / (R_c + max|δ|): skip if that exceeds 1.
@@ -476,6 +502,7 @@ fn tile_sum(
         let consts = PulseConsts {
             ax: ax as f32,
             ay: ay as f32,
+            az: az as f32,
             rc: rc as f32,
             rc2: rc2 as f32,
             inv_rc: (1.0 / rc) as f32,

@@ -111,6 +111,7 @@ use std::ops::Range;
 pub mod fast;
 pub mod ffbp;
 pub mod reference;
+pub mod terrain;
 
 /// Range upsampling factor of the compressed pulses before interpolation.
 pub const UPSAMPLE: usize = 8;
@@ -380,10 +381,10 @@ pub fn focus_reference(
     )
 }
 
-fn focus_with(
-    spectrum: &RangeSpectrum,
-    scene: &Scene,
-    track_m: &[[f64; 3]],
+fn focus_with<'a>(
+    spectrum: &'a RangeSpectrum,
+    scene: &'a Scene,
+    track_m: &'a [[f64; 3]],
     centres: &[ChipCentre],
     planner: &mut FftPlanner<f32>,
     path: Path,
@@ -449,6 +450,8 @@ pub(crate) struct Projector<'a> {
     pub(crate) wavelength_m: f64,
     window: crate::numerics::window::Window,
     ifft: std::sync::Arc<dyn rustfft::Fft<f32>>,
+    /// The processor's DEM (`processing.dem`), never the scene's terrain.
+    dem: &'a crate::scene::topography::Dem,
 }
 
 /// One region's share of the data: the pulses that may see it, upsampled, over the fast-time
@@ -462,15 +465,20 @@ pub(crate) struct Prepared {
     pub(crate) s_lo: usize,
     /// `[pulse − p0][window]`, the compressed pulses upsampled by [`UPSAMPLE`].
     pub(crate) pulses: Vec<Complex32>,
-    /// Ground coordinate `y` of each region column (`None` inside the nadir).
+    /// Ground coordinate `y` of each region column (`None` inside the nadir), on `z = 0`.
     pub(crate) ground: Vec<Option<f64>>,
+    /// With a DEM that is not flat: each region pixel's point `[y, z]` on the DEM
+    /// (`[row][col]`, [`terrain`]); `None` on flat ground, where [`Self::ground`] holds.
+    pub(crate) terrain: Option<Vec<Option<[f64; 2]>>>,
+    /// Columns per region row.
+    pub(crate) width: usize,
     /// `sqrt(K_a(r_j)) / PRF` per region column (module doc, "Scale").
     pub(crate) col_scale: Vec<f64>,
 }
 
 impl<'a> Projector<'a> {
     fn new(
-        scene: &Scene,
+        scene: &'a Scene,
         spectrum: &'a RangeSpectrum,
         track_m: &'a [[f64; 3]],
         grid: &ImageGrid,
@@ -501,6 +509,7 @@ impl<'a> Projector<'a> {
             wavelength_m: lambda,
             window,
             ifft: planner.plan_fft_inverse(spectrum.grid.n_rg * UPSAMPLE),
+            dem: &scene.processing.dem,
         };
         projector.weights = projector.weight_table(WEIGHT_TABLE);
         projector
@@ -525,7 +534,7 @@ impl<'a> Projector<'a> {
         self.grid.azimuth_origin_m + k as f64 * self.grid.azimuth_spacing_m
     }
 
-    fn r_m(&self, j: usize) -> f64 {
+    pub(crate) fn r_m(&self, j: usize) -> f64 {
         self.grid.range_origin_m + j as f64 * self.grid.range_spacing_m
     }
 
@@ -591,6 +600,14 @@ impl<'a> Projector<'a> {
             };
             r_max = r_max.max(dist(far_x, y1)).max(dist(far_x, y0));
         }
+        // On a DEM, pixels sit off the plane z = 0 at the same nominal ranges; from the
+        // estimated track their ranges differ by at most twice its deviation (`terrain`).
+        let terrain = (!self.dem.is_flat()).then(|| self.terrain_points(region));
+        if terrain.is_some() {
+            let slack_m = 2.0 * self.largest_deviation_m(p0..p1);
+            r_min -= slack_m;
+            r_max += slack_m;
+        }
         let to_sample =
             |r: f64| (2.0 * r / C_MPS - self.fast_time_start_s) * self.upsampled_rate_hz;
         let n_up = self.spectrum.grid.n_rg * UPSAMPLE;
@@ -638,6 +655,8 @@ impl<'a> Projector<'a> {
             s_lo,
             pulses,
             ground,
+            terrain,
+            width: region.cols.len(),
             col_scale,
         })
     }

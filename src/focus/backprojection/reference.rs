@@ -56,11 +56,14 @@ fn sum_with(
                     }
                     let q = p - prepared.p0;
                     let data = &prepared.pulses[q * window_len..(q + 1) * window_len];
-                    let dz2 = apc[2] * apc[2];
-                    for (a, y) in acc.iter_mut().zip(&prepared.ground) {
-                        let Some(y) = y else { continue };
-                        let dy = y - apc[1];
-                        let r = (dx * dx + dy * dy + dz2).sqrt();
+                    for (j, a) in acc.iter_mut().enumerate() {
+                        // The pixel on flat ground or on the DEM (`terrain`); z − 0 is exact, so
+                        // flat ground sums the same bits as before the DEM.
+                        let Some([y, z]) = prepared.point(i, j) else {
+                            continue;
+                        };
+                        let (dy, dz) = (y - apc[1], apc[2] - z);
+                        let r = (dx * dx + dy * dy + dz * dz).sqrt();
                         let u = projector.u_per_sin * dx / r;
                         if u.abs() > 1.0 {
                             continue;

@@ -90,7 +90,7 @@ fn read_png(src: &str) -> Result<ReflectivityMap, String> {
     })
 }
 
-fn read_npy(src: &str) -> Result<ReflectivityMap, String> {
+pub(crate) fn read_npy(src: &str) -> Result<ReflectivityMap, String> {
     let fix = "write it with numpy.save(path, a.astype(numpy.float32))";
     let bytes = std::fs::read(src).map_err(|e| format!("cannot read map {src} ({e})"))?;
     let (header, end) = split(&bytes, fix).map_err(|m| format!("map {src} {m}"))?;

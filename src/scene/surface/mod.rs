@@ -1,6 +1,7 @@
 //! # Distributed surfaces: reflectivity maps turned into many scatterers
 //!
-//! A `[[surfaces]]` entry lays a reflectivity map on the ground (`z = 0`, MODEL.md §2–3):
+//! A `[[surfaces]]` entry lays a reflectivity map on the ground (on `[topography]`, `z = 0`
+//! without it; the lattice and its cell areas stay those of the flat ground, MODEL.md §2–3):
 //! pixel `[row, col]` covers `x ∈ origin_x + row·dx + [0, dx)`, `y ∈ origin_y + col·dy + [0, dy)`
 //! (rows along track, columns across track). A map value `v` stands for the backscatter
 //! `σ⁰_dB(v) = low + v (high − low)` (`sigma0_db = [low, high]`: linear in dB, so 0 is `low`
@@ -38,7 +39,7 @@
 //! maps, and validation here checks every key (exit 2, naming the key and the file).
 
 mod builtin;
-mod map;
+pub(crate) mod map;
 
 use super::{Scene, SceneError};
 use num_complex::Complex;
@@ -193,7 +194,7 @@ pub fn scatterers(scene: &Scene) -> Vec<Scatterer> {
         let (spacing, [nx, ny]) = lattice(scene, s);
         let rows: Vec<Vec<Scatterer>> = (0..nx)
             .into_par_iter()
-            .map(|ix| lattice_row(scene.seed, index, s, ix, spacing, ny))
+            .map(|ix| lattice_row(scene, index, s, ix, spacing, ny))
             .collect();
         out.reserve(nx * ny);
         for r in rows {
@@ -204,14 +205,14 @@ pub fn scatterers(scene: &Scene) -> Vec<Scatterer> {
 }
 
 fn lattice_row(
-    seed: u64,
+    scene: &Scene,
     index: usize,
     s: &Surface,
     ix: usize,
     spacing: [f64; 2],
     ny: usize,
 ) -> Vec<Scatterer> {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7375_7266_6163_6573);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(scene.seed ^ 0x7375_7266_6163_6573);
     rng.set_stream(((index as u64) << 40) | ix as u64);
     let area = spacing[0] * spacing[1];
     let row = ((ix as f64 + 0.5) * spacing[0] / s.pixel_m[0]) as usize;
@@ -233,7 +234,8 @@ fn lattice_row(
                 Complex::from_polar(power.sqrt(), phase)
             };
             Scatterer {
-                position_m: [x, y, 0.0],
+                // On the terrain (`[topography]`; 0 when flat).
+                position_m: [x, y, scene.topography.height_m(x, y)],
                 amplitude,
             }
         })

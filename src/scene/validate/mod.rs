@@ -368,6 +368,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
             2,
             16,
         )?,
+        dem: Default::default(),
     };
     let noise = Noise {
         snr_db: match raw.noise.snr_db {
@@ -480,6 +481,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         strategies,
         targets: Vec::new(),
         surfaces: Vec::new(),
+        topography: Default::default(),
         echo: super::surface::validate_echo(&raw.echo)?,
         geo: sensors::validate_geo(raw.geo.as_ref())?,
         coherence_window: match raw.quality.coherence_window {
@@ -490,6 +492,8 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
             ],
         },
     };
+    scene.topography = super::topography::validate_topography(raw.topography.as_ref(), &scene)?;
+    scene.processing.dem = super::topography::dem::validate_dem(&raw.processing, &scene)?;
     scene.targets = validate_targets(&scene, &raw.targets)?;
     scene.surfaces = super::surface::validate_surfaces(&scene, &raw.surfaces)?;
     if !scene.surfaces.is_empty() && scene.echo.method == super::surface::EchoMethod::Time {
@@ -532,25 +536,39 @@ fn validate_targets(scene: &Scene, raw: &[RawTarget]) -> Result<Vec<Target>, Sce
                 format!("'{name}' is used twice: give every target its own name"),
             ));
         }
-        let target = Target {
-            name: name.clone(),
-            position_m: t.position_m,
-            amplitude,
-        };
         let [x, y, z] = t.position_m;
-        // Second-order MoCo takes every range bin's LOS to a point on z = 0, and
-        // backprojection forms its pixels there: a target off the ground would be focused
-        // with the wrong geometry and no warning, so validation refuses it.
-        if z != 0.0 {
+        // Targets keep their own z (the echo uses it, the processor's DEM decides how well
+        // they focus); `on_terrain = true` puts one on `[topography]`.
+        let z = match t.on_terrain {
+            Some(true) if z != 0.0 => {
+                return Err(SceneError::new(
+                    format!("{key}.position_m"),
+                    format!(
+                        "target '{name}' has z = {} m and on_terrain = true: the terrain gives \
+                         z; set z to 0 or remove on_terrain",
+                        num(z)
+                    ),
+                ));
+            }
+            Some(true) => scene.topography.height_m(x, y),
+            _ => z,
+        };
+        if (scene.platform.altitude_m - z) < 0.5 * scene.platform.altitude_m {
             return Err(SceneError::new(
                 format!("{key}.position_m"),
                 format!(
-                    "target '{name}' is at z = {} m: MoCo and backprojection assume flat \
-                     ground at z = 0 until topography-aware processing exists; set z to 0",
-                    num(z)
+                    "target '{name}' is at z = {} m, above half the platform altitude {} m: \
+                     lower it",
+                    num(z),
+                    num(scene.platform.altitude_m)
                 ),
             ));
         }
+        let target = Target {
+            name: name.clone(),
+            position_m: [x, y, z],
+            amplitude,
+        };
         if y <= 0.0 {
             return Err(SceneError::new(
                 format!("{key}.position_m"),
