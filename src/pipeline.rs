@@ -661,7 +661,16 @@ fn run_on_echo(
             .map_err(PipelineError::Runtime)?;
 
         let t = Instant::now();
-        let scored = score_image(&slc, &expected, &theory, &qconfig);
+        let mut scored = score_image(&slc, &expected, &theory, &qconfig);
+        let measured = scored.measurements.iter_mut().map(|m| &mut m.quality);
+        quality::moco_residual::annotate(
+            measured,
+            scene,
+            spec.focuser,
+            &estimate.track.position_m,
+            &true_track.position_m,
+            theory.irw_azimuth_m,
+        );
         add_s("quality", t.elapsed().as_secs_f64());
         outcomes.push(StrategyOutcome {
             name: name.clone(),

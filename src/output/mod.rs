@@ -30,6 +30,7 @@ pub mod phaseplot;
 pub mod plotstyle;
 pub mod products;
 pub mod report;
+pub mod residual_table;
 pub mod run_files;
 pub mod sicd;
 pub mod staging;

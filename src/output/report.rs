@@ -116,6 +116,8 @@ pub struct SceneSummary {
     pub range_window: String,
     pub azimuth_window: String,
     pub moco: String,
+    /// The processor's DEM (`processing.dem`, with its error if any).
+    pub dem: String,
     pub focuser: String,
     pub rcmc_taps: usize,
     pub src: bool,
@@ -217,6 +219,7 @@ pub fn scene_summary(scene: &Scene) -> SceneSummary {
         range_window: scene.processing.range_window.to_string(),
         azimuth_window: scene.processing.azimuth_window.to_string(),
         moco: moco_name(scene.processing.moco).to_string(),
+        dem: scene.processing.dem.describe(),
         focuser: scene
             .processing
             .focusers
@@ -465,6 +468,10 @@ pub fn markdown(report: &Report) -> String {
         if !notes.is_empty() {
             let _ = writeln!(md, "\n{}", notes.join("\n"));
         }
+        md.push_str(&super::residual_table::markdown(
+            &st.targets,
+            &report.scene.dem,
+        ));
         if let Some(a) = &st.autofocus {
             let _ = writeln!(
                 md,

@@ -52,6 +52,7 @@ pub mod cut;
 mod defocus;
 mod image;
 pub mod image_domain;
+pub mod moco_residual;
 pub mod theory;
 
 pub use cut::{CutMetrics, ISLR_CELLS, analyse_cut};
@@ -219,6 +220,14 @@ pub struct TargetQuality {
     pub peak_phase_rad: Option<f64>,
     pub peak_azimuth_m: Option<f64>,
     pub peak_slant_range_m: Option<f64>,
+    /// The target's true height z, m; set by the pipeline ([`moco_residual::annotate`]).
+    pub height_m: Option<f64>,
+    /// The MoCo residual phase predicted at the target, constant and linear terms removed
+    /// ([`moco_residual`]): RMS and peak over the aperture, rad.
+    pub predicted_moco_residual_rad: Option<moco_residual::ResidualPhase>,
+    /// The peak loss and azimuth IRW that residual predicts ([`moco_residual`]).
+    pub predicted_peak_loss_db: Option<f64>,
+    pub predicted_irw_azimuth_m: Option<f64>,
 }
 
 impl TargetQuality {
@@ -245,6 +254,10 @@ impl TargetQuality {
             peak_phase_rad: None,
             peak_azimuth_m: None,
             peak_slant_range_m: None,
+            height_m: None,
+            predicted_moco_residual_rad: None,
+            predicted_peak_loss_db: None,
+            predicted_irw_azimuth_m: None,
         }
     }
 }
@@ -454,6 +467,10 @@ fn measure(
         peak_phase_rad: finite(up[peak_flat].arg()),
         peak_azimuth_m: finite(peak_azimuth_m),
         peak_slant_range_m: finite(peak_slant_range_m),
+        height_m: None,
+        predicted_moco_residual_rad: None,
+        predicted_peak_loss_db: None,
+        predicted_irw_azimuth_m: None,
     };
 
     let why = defocus_reasons(
