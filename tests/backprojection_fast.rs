@@ -1,7 +1,8 @@
 //! The fast backprojector (issue 23) against the slow exact reference it replaced, and the
 //! cubic interpolator both read the 8× data with.
 //!
-//! - `fast_path_matches_the_reference_*`: on every chip of `ideal` and `paper` the fast path
+//! - `fast_path_matches_the_reference_*`: on every chip of `ideal`, `paper` and `terrain` (on
+//!   its DEM) the fast path
 //!   (`focus::backprojection::fast`: f32 offsets from f64 tile centres, vectorised) and the
 //!   reference (`focus::backprojection::reference`: f64 per pixel-pulse, libm `sin_cos`), both
 //!   with cubic interpolation, agree below −60 dB relative L2 (the issue's bound; the fast
@@ -140,6 +141,14 @@ fn fast_path_matches_the_reference_on_every_chip_of_paper() {
     assert_fast_matches_reference("ideal, Taylor", &tapered);
 }
 
+/// Backprojection onto a DEM (`processing.dem = "scene"` on the `terrain` hill): every pixel
+/// off the plane, the fast path's height offsets exercised on every chip.
+#[test]
+fn fast_path_matches_the_reference_on_every_chip_of_terrain() {
+    let scene = scene::load("terrain", &["processing.dem=\"scene\"".into()]).unwrap();
+    assert_fast_matches_reference("terrain, DEM", &scene);
+}
+
 /// A band-limited pulse: the spectrum `X(f) = rect(f/B) exp(−j2πf τd)` on `n` bins, and its
 /// exact continuous value at fractional sample `x` (as in `tests/backprojection.rs`).
 fn pulse(
@@ -241,10 +250,13 @@ fn tile_case() -> (TilePixels, Pulses, Vec<Complex32>, Vec<f32>) {
     let mut px = TilePixels::default();
     for a in 0..16 {
         for b in 0..16 {
+            // A height offset as on a DEM of slope 0.36 (the terrain scene's steepest).
             let (dx, dy) = (-2.0 + 0.25 * a as f64, -6.5 + 0.87 * b as f64);
+            let dz = 0.36 * dx - 0.2 * dy;
             px.dx.push(dx as f32);
             px.dy.push(dy as f32);
-            px.d2.push((dx * dx + dy * dy) as f32);
+            px.dz.push(dz as f32);
+            px.d2.push((dx * dx + dy * dy + dz * dz) as f32);
             px.valid.push(if (a + b) % 7 == 3 { 0.0 } else { 1.0 });
         }
     }
@@ -266,6 +278,7 @@ fn tile_case() -> (TilePixels, Pulses, Vec<Complex32>, Vec<f32>) {
             let consts = PulseConsts {
                 ax: ax as f32,
                 ay: ay as f32,
+                az: az as f32,
                 rc: rc as f32,
                 rc2: rc2 as f32,
                 inv_rc: (1.0 / rc) as f32,
@@ -319,7 +332,7 @@ fn every_simd_path_gives_the_same_sums() {
 }
 
 /// The loop against the same sum in f64 (exact range, libm sin_cos, f64 Lagrange weights),
-/// per pixel-pulse, with `|δ|` up to 7.0 m: the error stays within the module doc's bound
+/// per pixel-pulse, with `|δ|` up to 7.1 m (a height offset included, as on a DEM): the error stays within the module doc's bound
 /// for the phase, 6·10⁻⁴ of a unit sample, and its RMS is printed.
 #[test]
 fn the_loop_follows_an_f64_evaluation_of_the_same_sum() {
@@ -341,7 +354,8 @@ fn the_loop_follows_an_f64_evaluation_of_the_same_sum() {
         let rc = (ax * ax + ay * ay + az * az).sqrt();
         for i in 0..n {
             let (x, y) = (ax + px.dx[i] as f64, ay + px.dy[i] as f64);
-            let r = (x * x + y * y + az * az).sqrt();
+            let z = az + px.dz[i] as f64;
+            let r = (x * x + y * y + z * z).sqrt();
             let dr = r - rc;
             let u = c.u_per_sin as f64 * x / r;
             if u.abs() > 1.0 || px.valid[i] == 0.0 {
