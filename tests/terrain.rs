@@ -41,10 +41,7 @@ fn flat_dem_defocus_matches_the_predicted_residual() {
     for q in targets(&r, "truth") {
         let res = q.predicted_moco_residual_rad.expect("a prediction");
         let (loss, want_loss) = (q.peak_loss_db.unwrap(), q.predicted_peak_loss_db.unwrap());
-        let (irw, want_irw) = (
-            q.irw_azimuth_m.unwrap(),
-            q.predicted_irw_azimuth_m.unwrap(),
-        );
+        let (irw, want_irw) = (q.irw_azimuth_m.unwrap(), q.predicted_irw_azimuth_m.unwrap());
         eprintln!(
             "{:<12} z {:6.1} m, residual RMS {:6.3} rad (peak {:6.3}); peak loss {loss:5.2} dB \
              (predicted {want_loss:5.2}); az IRW {irw:.4} m (predicted {want_irw:.4}, theory \
@@ -186,7 +183,10 @@ fn a_zero_dem_takes_the_dem_path_and_gives_the_flat_image() {
         ]
     };
     let file = scene::load("paper", &sets(&format!("\"{}\"", path.display()))).unwrap();
-    assert!(!file.processing.dem.is_flat(), "a file DEM takes the DEM path");
+    assert!(
+        !file.processing.dem.is_flat(),
+        "a file DEM takes the DEM path"
+    );
     let flat = scene::load("paper", &["processing.focuser=rda,bp".into()]).unwrap();
     let a = run(&file, &["truth", "truth/bp"]);
     let b = run(&flat, &["truth", "truth/bp"]);
@@ -204,11 +204,18 @@ fn a_zero_dem_takes_the_dem_path_and_gives_the_flat_image() {
         "backprojection onto a zero DEM differs from flat ground"
     );
     let (x, y) = (image(&a, "truth"), image(&b, "truth"));
-    let d2: f64 = x.iter().zip(&y).map(|(p, q)| (p - q).norm_sqr() as f64).sum();
+    let d2: f64 = x
+        .iter()
+        .zip(&y)
+        .map(|(p, q)| (p - q).norm_sqr() as f64)
+        .sum();
     let r2: f64 = y.iter().map(|q| q.norm_sqr() as f64).sum();
     let rel_db = 10.0 * (d2 / r2).log10();
     eprintln!("RDA on a zero DEM against flat ground: {rel_db:.1} dB relative L2");
     // The DEM path's two-square-root LOS against the flat path's one-square-root form: the
     // same value to f64 rounding, so the f32 image differs by rounding only.
-    assert!(rel_db < -100.0, "RDA on a zero DEM differs by {rel_db:.1} dB");
+    assert!(
+        rel_db < -100.0,
+        "RDA on a zero DEM differs by {rel_db:.1} dB"
+    );
 }

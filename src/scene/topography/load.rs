@@ -44,6 +44,16 @@ fn bad(key: String, message: String) -> SceneError {
 pub(super) fn load_grid(src: &str, keys: &SourceKeys) -> Result<HeightGrid, SceneError> {
     let p = keys.prefix;
     let in_file = format!(" (heights {src})");
+    let lower = src.to_ascii_lowercase();
+    if !(lower.ends_with(".npy") || lower.ends_with(".png")) {
+        return Err(bad(
+            keys.source_key.to_string(),
+            format!(
+                "'{src}' is neither builtin:hill nor a .npy or .png file: give a float32 .npy \
+                 of heights in metres, a 16-bit greyscale PNG or builtin:hill"
+            ),
+        ));
+    }
     let origin_m = keys.origin_m.ok_or_else(|| {
         bad(
             format!("{p}origin_m"),
@@ -70,7 +80,6 @@ pub(super) fn load_grid(src: &str, keys: &SourceKeys) -> Result<HeightGrid, Scen
             format!("is {pixel_m:?}{in_file}: both pixel sizes must be greater than zero"),
         ));
     }
-    let lower = src.to_ascii_lowercase();
     let (rows, cols, heights_m) = if lower.ends_with(".npy") {
         for name in ["height_scale_m", "height_offset_m"] {
             let set = if name == "height_scale_m" {
@@ -92,7 +101,8 @@ pub(super) fn load_grid(src: &str, keys: &SourceKeys) -> Result<HeightGrid, Scen
             .map_err(|m| bad(keys.source_key.to_string(), m))?;
         let h: Vec<f64> = m.values.iter().map(|&v| v as f64).collect();
         (m.rows, m.cols, h)
-    } else if lower.ends_with(".png") {
+    } else {
+        // A .png (the extension was checked above).
         let scale = keys.height_scale_m.ok_or_else(|| {
             bad(
                 format!("{p}height_scale_m"),
@@ -117,14 +127,6 @@ pub(super) fn load_grid(src: &str, keys: &SourceKeys) -> Result<HeightGrid, Scen
             .map(|v| offset + scale * v as f64 / 65535.0)
             .collect();
         (rows, cols, h)
-    } else {
-        return Err(bad(
-            keys.source_key.to_string(),
-            format!(
-                "'{src}' is neither builtin:hill nor a .npy or .png file: give a float32 .npy \
-                 of heights in metres, a 16-bit greyscale PNG or builtin:hill"
-            ),
-        ));
     };
     if rows == 0 || cols == 0 {
         return Err(bad(
