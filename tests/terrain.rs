@@ -164,16 +164,7 @@ fn a_zero_dem_takes_the_dem_path_and_gives_the_flat_image() {
     let dir = support::cli::temp_dir("zero-dem");
     let path = dir.join("zero.npy");
     // 4 × 4 pixels of 0 m over the whole scene: a DEM that is flat, but read from a file.
-    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
-    let mut header = "{'descr': '<f4', 'fortran_order': False, 'shape': (4, 4), }".to_string();
-    while (10 + header.len() + 1) % 64 != 0 {
-        header.push(' ');
-    }
-    header.push('\n');
-    bytes.extend((header.len() as u16).to_le_bytes());
-    bytes.extend(header.as_bytes());
-    bytes.extend([0u8; 64]);
-    std::fs::write(&path, bytes).unwrap();
+    support::cli::write_npy_f32(&path, 4, 4, &[0.0; 16]);
     let sets = |dem: &str| -> Vec<String> {
         vec![
             format!("processing.dem={dem}"),

@@ -5,7 +5,7 @@
 mod support {
     pub mod cli;
 }
-use support::cli::{input_error, temp_dir};
+use support::cli::{input_error, temp_dir, write_npy_f32 as write_npy};
 
 /// A scene file `dir/sub/scene.toml`: `terrain` with its `[topography]` table replaced by
 /// `topography` (TOML lines).
@@ -29,23 +29,6 @@ fn scene_with(name: &str, topography: &str) -> (std::path::PathBuf, String) {
     let path = dir.join("scene.toml");
     std::fs::write(&path, text).unwrap();
     (dir, path.to_string_lossy().to_string())
-}
-
-/// A float32 `.npy` of `rows × cols` values.
-fn write_npy(path: &std::path::Path, rows: usize, cols: usize, values: &[f32]) {
-    let mut header =
-        format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({rows}, {cols}), }}");
-    while (10 + header.len() + 1) % 64 != 0 {
-        header.push(' ');
-    }
-    header.push('\n');
-    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
-    bytes.extend((header.len() as u16).to_le_bytes());
-    bytes.extend(header.as_bytes());
-    for v in values {
-        bytes.extend(v.to_le_bytes());
-    }
-    std::fs::write(path, bytes).unwrap();
 }
 
 const GRID: &str = "origin_m = [0.0, 8000.0]\npixel_m = [100.0, 100.0]";

@@ -636,6 +636,7 @@ mod tests {
             reference_range_m: 10_000.0,
             carrier_hz: f0,
             reference_los_m: Vec::new(),
+            dem: Default::default(),
         };
         g.reference_los_m = vec![0.0; 100];
         let res = ApertureResidual::new(&g);

@@ -51,3 +51,20 @@ pub fn input_error(name: &str, args: &[&str], needles: &[&str]) -> String {
     let _ = std::fs::remove_dir_all(&dir);
     err.trim().to_string()
 }
+
+/// A C-ordered float32 `.npy` of `rows × cols` values (the layout numpy writes).
+pub fn write_npy_f32(path: &Path, rows: usize, cols: usize, values: &[f32]) {
+    let mut header =
+        format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({rows}, {cols}), }}");
+    while !(10 + header.len() + 1).is_multiple_of(64) {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    for v in values {
+        bytes.extend(v.to_le_bytes());
+    }
+    std::fs::write(path, bytes).unwrap();
+}
