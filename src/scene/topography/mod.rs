@@ -21,7 +21,7 @@
 //!
 //! **Slant range to ground.** A pixel of the zero-Doppler grid (azimuth `x`, slant range `r`
 //! from the nominal track `(x, 0, H)`) is the terrain point `(x, y, h(x, y))` with
-//! `y² + (H − h(x, y))² = r²` ([`HeightField::ground_point`]), solved by the fixed point
+//! `y² + (H − h(x, y))² = r²` ([`ground_point`]), solved by the fixed point
 //! `y ← sqrt(r² − (H − h(x, y))²)` from the flat-ground `y`. Its contraction factor is
 //! `|∂y/∂y_prev| = (H − h) |∂h/∂y| / y = |∂h/∂y| / tan θ`, `θ` the off-nadir angle: below 1
 //! as long as the terrain faces the radar less steeply than the local grazing angle allows,
@@ -38,7 +38,7 @@ mod load;
 pub use dem::{Dem, DemSource};
 pub use load::{RawTopography, resolve_paths, validate_topography};
 
-/// The fixed point's step budget ([`HeightField::ground_point`]): at a contraction factor of
+/// The fixed point's step budget ([`ground_point`]): at a contraction factor of
 /// 0.5 it reaches 10⁻¹² m in 45 steps.
 pub const GROUND_ITERATIONS: usize = 64;
 
