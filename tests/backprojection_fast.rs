@@ -250,9 +250,10 @@ fn tile_case() -> (TilePixels, Pulses, Vec<Complex32>, Vec<f32>) {
     let mut px = TilePixels::default();
     for a in 0..16 {
         for b in 0..16 {
-            // A height offset as on a DEM of slope 0.36 (the terrain scene's steepest).
+            // A height offset as on a DEM of slope 0.36 along track (the terrain scene's
+            // steepest), keeping |δ| within the 7.0 m the bound is stated for.
             let (dx, dy) = (-2.0 + 0.25 * a as f64, -6.5 + 0.87 * b as f64);
-            let dz = 0.36 * dx - 0.2 * dy;
+            let dz = 0.36 * dx;
             px.dx.push(dx as f32);
             px.dy.push(dy as f32);
             px.dz.push(dz as f32);
@@ -332,7 +333,7 @@ fn every_simd_path_gives_the_same_sums() {
 }
 
 /// The loop against the same sum in f64 (exact range, libm sin_cos, f64 Lagrange weights),
-/// per pixel-pulse, with `|δ|` up to 7.1 m (a height offset included, as on a DEM): the error stays within the module doc's bound
+/// per pixel-pulse, with `|δ|` up to 7.0 m (a height offset included, as on a DEM): the error stays within the module doc's bound
 /// for the phase, 6·10⁻⁴ of a unit sample, and its RMS is printed.
 #[test]
 fn the_loop_follows_an_f64_evaluation_of_the_same_sum() {

@@ -320,47 +320,38 @@ fn target_outside_the_illuminated_span_names_the_target() {
     );
 }
 
+/// Issue 18 lifted the flat-ground refusal: a target off the ground is processed (with the
+/// processor's DEM, "Terrain"); only one above half the platform altitude is refused.
 #[test]
-fn target_off_the_ground_is_refused_in_a_file_and_from_set() {
-    let needles = [
-        "targets[0].position_m",
-        "'near'",
-        "z = 5 m",
-        "MoCo and backprojection assume flat ground at z = 0",
-        "set z to 0",
-    ];
+fn target_off_the_ground_is_accepted_and_one_near_the_platform_refused() {
     let text = IDEAL.replace(
         "position_m = [350.0, 8486.607, 0.0]",
         "position_m = [350.0, 8486.607, 5.0]",
     );
     assert_ne!(text, IDEAL);
-    file_error("tgt-z-file", &text, &needles);
+    let scene = sarmoco::scene::from_str(&text, &[]).expect("an elevated target loads");
+    assert_eq!(scene.targets[0].position_m[2], 5.0);
+    let below = sarmoco::scene::load(
+        "ideal",
+        &["targets.1.position_m=[600.0, 8660.254, -0.5]".into()],
+    );
+    assert!(below.is_ok(), "a target below z = 0 loads: {below:?}");
     let line = input_error(
-        "tgt-z-set",
+        "tgt-z-high",
         &[
             "run",
             "ideal",
             "--set",
-            "targets.0.position_m=[350.0, 8486.607, 5.0]",
+            "targets.0.position_m=[350.0, 8486.607, 3000.0]",
         ],
-        &needles,
+        &[
+            "targets[0].position_m",
+            "'near'",
+            "z = 3000 m",
+            "above half the platform altitude",
+        ],
     );
     assert!(line.contains("from --set targets.0.position_m="), "{line}");
-    // Below the ground too.
-    input_error(
-        "tgt-z-neg",
-        &[
-            "run",
-            "ideal",
-            "--set",
-            "targets.1.position_m=[600.0, 8660.254, -0.5]",
-        ],
-        &[
-            "targets[1].position_m",
-            "z = -0.5 m",
-            "flat ground at z = 0",
-        ],
-    );
 }
 
 /// 5 m of cross-track motion on the ideal scene (MODEL.md §4's sinusoid), as `--set`.

@@ -220,13 +220,19 @@ pub struct TargetQuality {
     pub peak_phase_rad: Option<f64>,
     pub peak_azimuth_m: Option<f64>,
     pub peak_slant_range_m: Option<f64>,
-    /// The target's true height z, m; set by the pipeline ([`moco_residual::annotate`]).
+    /// The target's true height z, m; set by the pipeline ([`moco_residual::annotate`]). These
+    /// four are left out of the JSON when unset (an SLC scored by `sarmoco score` has no track),
+    /// and are not sweep metrics.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub height_m: Option<f64>,
     /// The MoCo residual phase predicted at the target, constant and linear terms removed
     /// ([`moco_residual`]): RMS and peak over the aperture, rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub predicted_moco_residual_rad: Option<moco_residual::ResidualPhase>,
     /// The peak loss and azimuth IRW that residual predicts ([`moco_residual`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub predicted_peak_loss_db: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub predicted_irw_azimuth_m: Option<f64>,
 }
 

@@ -59,12 +59,19 @@ pub fn load(src: &str) -> Result<ReflectivityMap, String> {
     Ok(map)
 }
 
+/// Reads and decodes the PNG `src`; the errors name it as `noun` and end with `fix`.
+pub(crate) fn decode_png(
+    src: &str,
+    noun: &str,
+    fix: &str,
+) -> Result<::image::DynamicImage, String> {
+    let bytes = std::fs::read(src).map_err(|e| format!("cannot read {noun} {src} ({e})"))?;
+    ::image::load_from_memory_with_format(&bytes, ::image::ImageFormat::Png)
+        .map_err(|e| format!("{noun} {src} is not a readable PNG ({e}): {fix}"))
+}
+
 fn read_png(src: &str) -> Result<ReflectivityMap, String> {
-    let bytes = std::fs::read(src).map_err(|e| format!("cannot read map {src} ({e})"))?;
-    let img =
-        ::image::load_from_memory_with_format(&bytes, ::image::ImageFormat::Png).map_err(|e| {
-            format!("map {src} is not a readable PNG ({e}): write an 8- or 16-bit greyscale PNG")
-        })?;
+    let img = decode_png(src, "map", "write an 8- or 16-bit greyscale PNG")?;
     let (w, h) = (img.width() as usize, img.height() as usize);
     let values: Vec<f32> = match img {
         ::image::DynamicImage::ImageLuma8(g) => {

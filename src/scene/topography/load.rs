@@ -160,11 +160,11 @@ pub(super) fn load_grid(src: &str, keys: &SourceKeys) -> Result<HeightGrid, Scen
 
 /// A 16-bit greyscale PNG: `(rows, cols, values)`.
 fn read_png16(src: &str) -> Result<(usize, usize, Vec<u16>), String> {
-    let bytes = std::fs::read(src).map_err(|e| format!("cannot read heights {src} ({e})"))?;
-    let img =
-        ::image::load_from_memory_with_format(&bytes, ::image::ImageFormat::Png).map_err(|e| {
-            format!("heights {src} are not a readable PNG ({e}): write a 16-bit greyscale PNG")
-        })?;
+    let img = crate::scene::surface::map::decode_png(
+        src,
+        "heights file",
+        "write a 16-bit greyscale PNG",
+    )?;
     let (w, h) = (img.width() as usize, img.height() as usize);
     match img {
         ::image::DynamicImage::ImageLuma16(g) => Ok((h, w, g.into_raw())),
