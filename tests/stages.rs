@@ -102,6 +102,24 @@ fn stages_give_the_numbers_of_run_to_the_last_digit() {
         let a = &run_report["strategies"][i];
         let b = &stage_report["strategies"][0];
         assert_eq!(a["name"], b["name"]);
+        // The MoCo-residual prediction (issue 18) is formed by `run` only: `score` is not
+        // handed the estimated track, so it leaves those four keys out. Everything else the
+        // same.
+        let strip = |v: &serde_json::Value| {
+            let mut v = v.clone();
+            for t in v["targets"].as_array_mut().into_iter().flatten() {
+                for k in [
+                    "height_m",
+                    "predicted_moco_residual_rad",
+                    "predicted_peak_loss_db",
+                    "predicted_irw_azimuth_m",
+                ] {
+                    t.as_object_mut().map(|o| o.remove(k));
+                }
+            }
+            v
+        };
+        let (a, b) = (&strip(a), &strip(b));
         // Compared as the text written: the same number to the last digit.
         for key in [
             "targets",
