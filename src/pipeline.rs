@@ -35,17 +35,18 @@ use crate::scene::{BpRegion, EchoKey, ExpectedTarget, Focuser, Navigation, Scene
 use crate::sensors::{self, NavLog};
 use crate::trajectory::{Track, TrueTrajectory, nominal_position_m};
 use num_complex::Complex32;
-use rayon::prelude::*;
 use rustfft::FftPlanner;
 use std::time::Instant;
 
 mod buffers;
 pub mod finite;
 mod motion;
+mod targets;
 pub use buffers::RunBuffers;
 pub use motion::{
     check_motion_bound, draw_true_motion, geostar_summary, navigation_error, true_motion,
 };
+pub use targets::{expected_targets, quality_config, score};
 
 /// A failure while running a valid scene.
 #[derive(Debug, thiserror::Error)]
@@ -101,44 +102,6 @@ impl Progress for Silent {
 /// The theoretical point-target response of the scene's processing (MODEL.md §8).
 pub fn theory(scene: &Scene) -> Result<Theory, PipelineError> {
     theory_of(&ResponseModel::of(scene)).map_err(PipelineError::Runtime)
-}
-
-/// Where each target should appear on the zero-Doppler grid.
-pub fn expected_targets(scene: &Scene) -> Vec<ExpectedTarget> {
-    scene
-        .targets
-        .iter()
-        .map(|t| ExpectedTarget {
-            name: t.name.clone(),
-            azimuth_m: t.position_m[0],
-            slant_range_m: scene.closest_range_m(t),
-            amplitude: Some(t.amplitude),
-        })
-        .collect()
-}
-
-pub fn quality_config(scene: &Scene) -> QualityConfig {
-    QualityConfig {
-        chip_size: scene.processing.chip_size,
-        upsample: scene.processing.upsample,
-        search_azimuth_m: scene.processing.search_azimuth_m,
-        search_range_m: scene.processing.search_range_m,
-        rules: scene.quality,
-        keep_chip: true,
-    }
-}
-
-/// Scores every target of an image.
-pub fn score(
-    slc: &Slc,
-    expected: &[ExpectedTarget],
-    theory: &Theory,
-    config: &QualityConfig,
-) -> Vec<Measurement> {
-    (0..expected.len())
-        .into_par_iter()
-        .map(|i| quality::measure_target(&slc.data, &slc.grid, expected, i, theory, config))
-        .collect()
 }
 
 /// The navigation sensors' logs along the true track, when the scene has sensors.
