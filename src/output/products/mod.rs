@@ -367,7 +367,7 @@ pub const TRACK_CSV: &str = "track.csv";
 /// Scenes with surfaces: every scatterer echoed, float64 `[N, 5]` (`simulate`).
 pub const SCATTERERS_NPY: &str = "scatterers.npy";
 /// Scenes with surfaces: the motion-free reference image and its `slc.json`
-/// ([`mod@reference`]).
+/// (`products::reference`, [`read_reference_json`]).
 pub const SLC_REFERENCE_NPY: &str = "slc_reference.npy";
 pub const SLC_REFERENCE_JSON: &str = "slc_reference.json";
 
