@@ -40,6 +40,7 @@ use super::TargetQuality;
 use crate::moco::MocoGeometry;
 use crate::numerics::sinc::sinc;
 use crate::scene::{C_MPS, Focuser, MocoOrder, Scene, Target};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -166,13 +167,39 @@ fn peak_and_width(
     let coarse = irw_m / 4.0;
     let steps = (50.0 / coarse).ceil() as i64;
     let at = |x: f64| response(samples, k, x, with_phase);
+    // The coarse grid by phasor rotation: each step multiplies every term by its own
+    // `e^{j k s coarse}`, a complex product where a `sincos` per term and point was a third
+    // of a paper run's time. It only picks the coarse cell (rounding ~1e-13 after the ~900
+    // steps); the values used below are evaluated exactly.
     let (mut best_x, mut best) = (0.0, at(0.0));
+    let x0 = -(steps as f64) * coarse;
+    let mut terms: Vec<(f64, f64)> = samples
+        .iter()
+        .map(|&(_, psi, w, s)| {
+            let phase = k * s * x0 + if with_phase { psi } else { 0.0 };
+            (w * phase.cos(), w * phase.sin())
+        })
+        .collect();
+    let turns: Vec<(f64, f64)> = samples
+        .iter()
+        .map(|&(_, _, _, s)| ((k * s * coarse).cos(), (k * s * coarse).sin()))
+        .collect();
+    let mut coarse_best = (0.0, f64::NEG_INFINITY);
     for i in -steps..=steps {
-        let x = i as f64 * coarse;
-        let v = at(x);
-        if v > best {
-            (best_x, best) = (x, v);
+        let (mut re, mut im) = (0.0, 0.0);
+        for (z, d) in terms.iter_mut().zip(&turns) {
+            re += z.0;
+            im += z.1;
+            *z = (z.0 * d.0 - z.1 * d.1, z.0 * d.1 + z.1 * d.0);
         }
+        let v = (re * re + im * im).sqrt();
+        if v > coarse_best.1 {
+            coarse_best = (i as f64 * coarse, v);
+        }
+    }
+    let v = at(coarse_best.0);
+    if v > best {
+        (best_x, best) = (coarse_best.0, v);
     }
     let fine = irw_m / 64.0;
     for i in -8..=8 {
@@ -229,9 +256,11 @@ pub fn annotate<'a>(
     irw_azimuth_m: f64,
 ) {
     let geometry = MocoGeometry::new(scene, estimated_m.to_vec());
-    for q in measured {
+    // One target per task: each prediction sums over its own aperture's pulses.
+    let mut measured: Vec<&mut TargetQuality> = measured.collect();
+    measured.par_iter_mut().for_each(|q| {
         let Some(t) = scene.targets.iter().find(|t| t.name == q.name) else {
-            continue;
+            return;
         };
         let p = predict(scene, focuser, &geometry, true_m, t, irw_azimuth_m);
         let ok = |v: f64| v.is_finite().then_some(v);
@@ -240,5 +269,5 @@ pub fn annotate<'a>(
             (p.residual.rms.is_finite() && p.residual.peak.is_finite()).then_some(p.residual);
         q.predicted_peak_loss_db = ok(p.peak_loss_db);
         q.predicted_irw_azimuth_m = ok(p.irw_ratio * irw_azimuth_m);
-    }
+    });
 }
