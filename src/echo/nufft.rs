@@ -38,9 +38,10 @@
 //! [`direct_rows`] is the slow reference beside the fast path: the same model with the sum
 //! `Σ_n c_n exp(−j2π m t_n / N)` evaluated term by term.
 
+use crate::numerics::fused::madd;
 use crate::numerics::nufft::{self, Nufft1};
-use crate::numerics::phasor::cos_sin;
-use crate::numerics::sinc::sinc_main_lobe;
+use crate::numerics::phasor::{cos_sin, cos_sin_with};
+use crate::numerics::sinc::{sinc_main_lobe, sinc_main_lobe_with};
 use crate::scene::surface::{self, Scatterer};
 use crate::scene::{C_MPS, DataGrid, Scene};
 use num_complex::{Complex, Complex32};
@@ -139,11 +140,15 @@ impl Model {
 
     /// [`Self::term`] for the `L` scatterers of `cols` from `start` at once, as straight-line
     /// loops over lanes that the compiler vectorises (no early exit; lanes from `len` on are
-    /// marked outside, and read the columns' padding). The same operations in the same order
-    /// as `term`, so the same bits. Writes each lane's coefficient (zero outside the main
-    /// lobe) and fine-grid coordinate; returns how many lanes are inside.
+    /// marked outside, and read the columns' padding). Writes each lane's coefficient (zero
+    /// outside the main lobe) and fine-grid coordinate; returns how many lanes are inside.
+    ///
+    /// Without `FUSED`, the same operations in the same order as `term`, so the same bits.
+    /// With it (the AVX2+FMA path), every multiply-add of the range, the pattern, the phasor
+    /// and the coefficient is one FMA ([`madd`]): a third fewer instructions in the loop that
+    /// was three fifths of the echo's, each rounding once instead of twice.
     #[inline(always)]
-    fn terms<const L: usize>(
+    fn terms<const L: usize, const FUSED: bool>(
         &self,
         apc: &[f64; 3],
         cols: &Columns,
@@ -163,24 +168,30 @@ impl Model {
         let amp_im = &cols.amplitude_im[lanes];
         let mut range_m = [0.0f64; L];
         let mut u = [0.0f64; L];
+        let m = madd::<FUSED>;
         for i in 0..L {
-            range_m[i] = (d[0][i] * d[0][i] + d[1][i] * d[1][i] + d[2][i] * d[2][i]).sqrt();
+            let squared = if FUSED {
+                m(d[0][i], d[0][i], m(d[1][i], d[1][i], d[2][i] * d[2][i]))
+            } else {
+                d[0][i] * d[0][i] + d[1][i] * d[1][i] + d[2][i] * d[2][i]
+            };
+            range_m[i] = squared.sqrt();
             u[i] = self.u_per_sin * d[0][i] / range_m[i];
         }
         let mut inside = [false; L];
         for i in 0..L {
-            let s = sinc_main_lobe(u[i]);
+            let s = sinc_main_lobe_with::<FUSED>(u[i]);
             let gain = s * s;
-            let (c, sn) = cos_sin(self.carrier_rad_per_m * range_m[i]);
+            let (c, sn) = cos_sin_with::<FUSED>(self.carrier_rad_per_m * range_m[i]);
             inside[i] = u[i].abs() <= 1.0 && i < len;
             // A lane outside the lobe spreads a zero: `acc + k·0` is `acc` to the bit, so
             // the grid is what skipping it would leave, without a branch per lane.
             let keep = if inside[i] { 1.0 } else { 0.0 };
             // `a_n · (gain cos, gain sin)` as `C64`'s product computes it, on split parts.
             let (kr, ki) = (keep * gain * c, keep * gain * sn);
-            out.coef_re[i] = amp_re[i] * kr - amp_im[i] * ki;
-            out.coef_im[i] = amp_re[i] * ki + amp_im[i] * kr;
-            out.g[i] = fine.coordinate(range_m[i] * self.samples_per_m - self.start_samples);
+            out.coef_re[i] = m(amp_re[i], kr, -(amp_im[i] * ki));
+            out.coef_im[i] = m(amp_re[i], ki, amp_im[i] * kr);
+            out.g[i] = fine.coordinate(m(range_m[i], self.samples_per_m, -self.start_samples));
         }
         inside.iter().filter(|&&b| b).count() as u64
     }
@@ -321,9 +332,9 @@ impl Workspace {
 /// lobe. The loop is compiled twice: for the x86-64 baseline, and with AVX2 and FMA where the
 /// CPU has them (chosen at run time, as `numerics::phasor` and `focus::backprojection::fast`
 /// do), so that the kernel's Horner pass and the rounding it needs (`floor`, `ceil`: library
-/// calls on the baseline) run as vector instructions. FMA fuses the Horner pass's multiply and
-/// add, so the two paths differ in the last bits of f64, far below `echo.tolerance`; one
-/// machine always takes the same path.
+/// calls on the baseline) run as vector instructions. FMA fuses the multiply-adds of the Horner
+/// pass and of the scatterers' terms ([`Model::terms`]), so the two paths differ in the last
+/// bits of f64, far below `echo.tolerance`; one machine always takes the same path.
 fn spread_pulse(
     model: &Model,
     plan: &Nufft1,
@@ -349,7 +360,7 @@ unsafe fn spread_pulse_avx2(
     cols: &Columns,
 ) -> u64 {
     // SAFETY: this function's own features are the kernel's.
-    spread_pulse_with(model, plan, fine, apc, cols, |fine, g, coef| unsafe {
+    spread_pulse_with::<true>(model, plan, fine, apc, cols, |fine, g, coef| unsafe {
         plan.spread4_grid_avx2(fine, g, coef)
     })
 }
@@ -361,7 +372,7 @@ fn spread_pulse_portable(
     apc: &[f64; 3],
     cols: &Columns,
 ) -> u64 {
-    spread_pulse_with(model, plan, fine, apc, cols, |fine, g, coef| {
+    spread_pulse_with::<false>(model, plan, fine, apc, cols, |fine, g, coef| {
         for p in 0..4 {
             plan.spread_grid(fine, g[p], coef[p]);
         }
@@ -369,7 +380,7 @@ fn spread_pulse_portable(
 }
 
 #[inline(always)]
-fn spread_pulse_with(
+fn spread_pulse_with<const FUSED: bool>(
     model: &Model,
     plan: &Nufft1,
     fine: &mut [C64],
@@ -389,7 +400,7 @@ fn spread_pulse_with(
     let window = model.window(cols.x_m(), apc);
     for start in window.clone().step_by(LANES) {
         let len = (window.end - start).min(LANES);
-        count += model.terms::<LANES>(apc, cols, start, len, &fine_grid, &mut lanes);
+        count += model.terms::<LANES, FUSED>(apc, cols, start, len, &fine_grid, &mut lanes);
         for q in 0..LANES / 4 {
             let four = 4 * q..4 * q + 4;
             let coef =

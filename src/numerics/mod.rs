@@ -7,6 +7,7 @@
 //! other module of the crate (`tests/architecture.rs`).
 
 pub mod fft;
+pub mod fused;
 pub mod gauss_markov;
 pub mod npy_header;
 pub mod nufft;

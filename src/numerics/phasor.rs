@@ -8,6 +8,7 @@
 //! then rounds to `Complex<f32>`, the sample precision. The f64 reduction `φ − k·π/2` loses
 //! about `|φ|·2⁻⁵³` of absolute phase: 10⁻⁹ rad at 10⁷ rad.
 
+use super::fused::madd;
 use num_complex::Complex32;
 use std::f64::consts::FRAC_PI_2;
 
@@ -25,23 +26,46 @@ pub fn cis(phase_rad: f64) -> Complex32 {
 /// polynomials by bit masks.
 #[inline(always)]
 pub fn cos_sin(phase_rad: f64) -> (f64, f64) {
+    cos_sin_with::<false>(phase_rad)
+}
+
+/// [`cos_sin`] with its multiply-adds fused when `FUSED` ([`madd`]): for loops compiled with FMA
+/// (the NUFFT echo's AVX2 path). The reduction then rounds once per step of the two-part
+/// `π/2`, at least as exact as the separate form.
+#[inline(always)]
+pub fn cos_sin_with<const FUSED: bool>(phase_rad: f64) -> (f64, f64) {
+    let m = madd::<FUSED>;
     const ROUNDER: f64 = 6_755_399_441_055_744.0; // 1.5 · 2⁵²
-    let shifted = phase_rad * (1.0 / FRAC_PI_2) + ROUNDER;
+    let shifted = m(phase_rad, 1.0 / FRAC_PI_2, ROUNDER);
     let q = shifted - ROUNDER;
     let quadrant = shifted.to_bits();
     // Two-part π/2 (Cody–Waite) so that the reduction stays exact for large phases.
     const PI_2_HI: f64 = FRAC_PI_2;
     const PI_2_LO: f64 = 6.123_233_995_736_766e-17;
-    let y = (phase_rad - q * PI_2_HI) - q * PI_2_LO;
+    let y = m(-q, PI_2_LO, m(-q, PI_2_HI, phase_rad));
     let y2 = y * y;
-    let s = y
-        * (1.0
-            + y2 * (-1.0 / 6.0
-                + y2 * (1.0 / 120.0 + y2 * (-1.0 / 5040.0 + y2 * (1.0 / 362_880.0)))));
-    let c = 1.0
-        + y2 * (-0.5
-            + y2 * (1.0 / 24.0
-                + y2 * (-1.0 / 720.0 + y2 * (1.0 / 40_320.0 + y2 * (-1.0 / 3_628_800.0)))));
+    let s = y * m(
+        y2,
+        m(
+            y2,
+            m(y2, m(y2, 1.0 / 362_880.0, -1.0 / 5040.0), 1.0 / 120.0),
+            -1.0 / 6.0,
+        ),
+        1.0,
+    );
+    let c = m(
+        y2,
+        m(
+            y2,
+            m(
+                y2,
+                m(y2, m(y2, -1.0 / 3_628_800.0, 1.0 / 40_320.0), -1.0 / 720.0),
+                1.0 / 24.0,
+            ),
+            -0.5,
+        ),
+        1.0,
+    );
     // Quadrant 0: (c, s); 1: (−s, c); 2: (−c, −s); 3: (s, −c).
     let odd = 0u64.wrapping_sub(quadrant & 1);
     let (s_bits, c_bits) = (s.to_bits(), c.to_bits());
@@ -316,6 +340,33 @@ mod tests {
         assert!(
             worst < 1e-7,
             "cis error {worst:.2e}, bound 1e-7 (f32 rounding is 6e-8)"
+        );
+    }
+
+    /// The fused form (the NUFFT echo's AVX2 path) in f64, against libm: the documented
+    /// 3·10⁻⁹ of the polynomials, plus the reduction's `|φ|·2⁻⁵³` at the echo's phases
+    /// (`4π R / λ` ≈ 1.3·10⁷ rad at 10 km, X band), and equal to the separate form within that.
+    #[test]
+    fn the_fused_form_keeps_the_precision() {
+        let (mut worst, mut apart) = (0.0f64, 0.0f64);
+        let mut x = -3.0e7;
+        while x < 3.0e7 {
+            let (c, s) = cos_sin_with::<true>(x);
+            let (c0, s0) = cos_sin(x);
+            let (sl, cl) = x.sin_cos();
+            worst = worst.max((c - cl).abs().max((s - sl).abs()));
+            apart = apart.max((c - c0).abs().max((s - s0).abs()));
+            x += 12_345.678_9;
+        }
+        println!("fused cos_sin: worst error {worst:.2e} against libm, {apart:.2e} from separate");
+        let bound = 3e-9 + 3.0e7 * f64::EPSILON;
+        assert!(
+            worst < bound,
+            "fused cos_sin error {worst:.2e}, bound {bound:.2e}"
+        );
+        assert!(
+            apart < bound,
+            "fused and separate differ by {apart:.2e}, bound {bound:.2e}"
         );
     }
 

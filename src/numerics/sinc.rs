@@ -3,6 +3,7 @@
 //! `sinc(x) = sin(πx)/(πx)`, 1 at 0: the antenna's one-way pattern in `u` (MODEL.md §3), the
 //! RCMC interpolator's kernel (MODEL.md §7) and the ideal point-target response.
 
+use super::fused::madd;
 use std::f64::consts::PI;
 
 /// `sin(πx)/(πx)`, exactly 1 within 10⁻¹² of 0 (where the quotient would lose digits).
@@ -37,16 +38,24 @@ const MAIN_LOBE_COEF: [f64; 14] = {
 /// `sinc` (absolute; tested). Outside the main lobe it is finite but meaningless.
 #[inline(always)]
 pub fn sinc_main_lobe(x: f64) -> f64 {
+    sinc_main_lobe_with::<false>(x)
+}
+
+/// [`sinc_main_lobe`] with its multiply-adds fused when `FUSED` ([`madd`]): for loops compiled
+/// with FMA (the NUFFT echo's AVX2 path). The same polynomial, rounded once per term.
+#[inline(always)]
+pub fn sinc_main_lobe_with<const FUSED: bool>(x: f64) -> f64 {
     let c = &MAIN_LOBE_COEF;
+    let m = madd::<FUSED>;
     let y = x * x;
     let y2 = y * y;
     let y4 = y2 * y2;
     // Σ c_k y^k = A(y⁴) + y B(y⁴) + y² (C(y⁴) + y D(y⁴)), A from c_0, c_4, c_8, c_12, …
-    let a = ((c[12] * y4 + c[8]) * y4 + c[4]) * y4 + c[0];
-    let b = ((c[13] * y4 + c[9]) * y4 + c[5]) * y4 + c[1];
-    let cc = (c[10] * y4 + c[6]) * y4 + c[2];
-    let d = (c[11] * y4 + c[7]) * y4 + c[3];
-    (a + y * b) + y2 * (cc + y * d)
+    let a = m(m(m(c[12], y4, c[8]), y4, c[4]), y4, c[0]);
+    let b = m(m(m(c[13], y4, c[9]), y4, c[5]), y4, c[1]);
+    let cc = m(m(c[10], y4, c[6]), y4, c[2]);
+    let d = m(m(c[11], y4, c[7]), y4, c[3]);
+    m(y2, m(y, d, cc), m(y, b, a))
 }
 
 #[cfg(test)]
@@ -59,9 +68,11 @@ mod tests {
         for i in 0..=20_000 {
             let x = -1.0 + i as f64 / 10_000.0;
             worst = worst.max((sinc_main_lobe(x) - sinc(x)).abs());
+            worst = worst.max((sinc_main_lobe_with::<true>(x) - sinc(x)).abs());
         }
         println!("main-lobe sinc polynomial: worst absolute error {worst:.2e}");
         assert!(worst < 1e-15, "worst absolute error {worst:.3e} on |x| ≤ 1");
         assert_eq!(sinc_main_lobe(0.0), 1.0);
+        assert_eq!(sinc_main_lobe_with::<true>(0.0), 1.0);
     }
 }
