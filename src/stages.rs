@@ -84,7 +84,14 @@ pub fn simulate(
     let scene = scene::from_tree(tree).map_err(|e| StageError::Input(e.to_string()))?;
     scene::validate::require_targets(&scene).map_err(|e| StageError::Input(e.to_string()))?;
     let (truth, pulse_t_s, true_track) = pipeline::true_motion(&scene)?;
-    let raw = pipeline::synthesize_raw(&scene, &true_track);
+    // A scene with surfaces: its scatterers generated and sorted once, for the true echo and
+    // for `scatterers.npy` and the reference (surfaces always take the NUFFT echo).
+    let sorted =
+        (!scene.surfaces.is_empty()).then(|| pipeline::extended::sorted_scatterers(&scene));
+    let raw = match &sorted {
+        Some(sorted) => pipeline::extended::echo_along(&scene, &true_track, sorted, true).0,
+        None => pipeline::synthesize_raw(&scene, &true_track),
+    };
     let (n_rg, axes) = (raw.grid.n_rg, pipeline::RAW_AXES);
     pipeline::finite::check_samples("the raw echoes", &raw.data, n_rg, axes, &scene)
         .map_err(StageError::Runtime)?;
@@ -101,7 +108,7 @@ pub fn simulate(
     }
     drop(raw);
     // Scenes with surfaces: the scatterer set and the motion-free reference.
-    let extended_files = extended::simulate_files(&scene, out)?;
+    let extended_files = extended::simulate_files(&scene, sorted, out)?;
     files.extend(extended_files.iter().cloned());
     p::write_track_csv(&out.join(p::TRUTH_CSV), &true_track)?;
     if let Some(nav) = &nav {

@@ -24,6 +24,7 @@ use crate::output::{digest, npy};
 use crate::pipeline::{self, extended};
 use crate::quality::Measurement;
 use crate::quality::image_domain;
+use crate::scene::surface::Scatterer;
 use crate::scene::{ExpectedTarget, Scene};
 use rustfft::FftPlanner;
 use std::path::{Path, PathBuf};
@@ -33,11 +34,17 @@ pub const SCATTERER_COLUMNS: [&str; 5] = ["x_m", "y_m", "z_m", "amplitude_re", "
 
 /// For a scene with surfaces, writes `scatterers.npy`, `slc_reference.npy` and
 /// `slc_reference.json` into `out` and returns their names (none for a point scene).
-pub fn simulate_files(scene: &Scene, out: &Path) -> Result<Vec<String>, StageError> {
-    if scene.surfaces.is_empty() {
+///
+/// `sorted` is the set the true echo summed (`pipeline::extended::sorted_scatterers`, made once
+/// by `simulate` for both); `None` for a point scene.
+pub fn simulate_files(
+    scene: &Scene,
+    sorted: Option<Vec<Scatterer>>,
+    out: &Path,
+) -> Result<Vec<String>, StageError> {
+    let Some(sorted) = sorted else {
         return Ok(Vec::new());
-    }
-    let sorted = extended::sorted_scatterers(scene);
+    };
     let table: Vec<f64> = sorted
         .iter()
         .flat_map(|s| {
