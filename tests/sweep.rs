@@ -293,6 +293,20 @@ fn a_row_reproduces_with_run_and_its_recorded_seed() {
     {
         same(csv.f64(row, m), s["nav_rms_error_m"][axis].as_f64(), m);
     }
+    // The predictions, flattened (`predicted_moco_residual_rad.rms` → `…_rms_rad`).
+    for m in sarmoco::sweep::PREDICTED_METRICS {
+        let want = match m.strip_prefix("predicted_moco_residual_") {
+            Some(part) => {
+                target["predicted_moco_residual_rad"][part.trim_end_matches("_rad")].as_f64()
+            }
+            None => target[m].as_f64(),
+        };
+        assert!(
+            want.is_some(),
+            "report.json has no {m} for a measured target"
+        );
+        same(csv.f64(row, m), want, m);
+    }
     assert!(
         csv.f64(row, "irw_azimuth_m").is_some(),
         "the row measured nothing"
@@ -353,6 +367,7 @@ fn imaging_sweep_summarises_and_plots_one_line_per_strategy() {
         "irw_azimuth_m",
         "pslr_azimuth_db",
         "peak_offset_azimuth_m",
+        "peak_loss_db",
         "nav_rms_error_y_m",
         "nav_rms_error_los_m",
     ] {
@@ -369,8 +384,30 @@ fn imaging_sweep_summarises_and_plots_one_line_per_strategy() {
                 "{m}: strategy {s}'s colour {c:?} has only {n} pixels"
             );
         }
-        let fourth = img.pixels().filter(|p| p.0 == [214, 39, 40]).count();
-        assert_eq!(fourth, 0, "{m}: a fourth strategy colour appears");
+        // The IRW and peak-loss figures add one `S (predicted)` line per strategy, in the
+        // next three colours; no other figure has a fourth series.
+        let more = [
+            [214u8, 39, 40],
+            [148, 103, 189],
+            [140, 86, 75],
+            [227, 119, 194],
+        ];
+        let lines = if sarmoco::sweep::figures::predicted_of(m).is_some() {
+            3
+        } else {
+            0
+        };
+        for (k, c) in more.iter().enumerate() {
+            let n = img.pixels().filter(|p| p.0 == *c).count();
+            if k < lines {
+                assert!(n > 0, "{m}: predicted line {k}'s colour {c:?} is missing");
+            } else {
+                assert_eq!(
+                    n, 0,
+                    "{m}: a series colour {c:?} too many appears ({n} pixels)"
+                );
+            }
+        }
     }
 }
 

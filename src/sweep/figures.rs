@@ -1,7 +1,9 @@
 //! # The sweep's figures: its headline metrics as plain data for [`crate::output::sweepplot`]
 //!
-//! One figure per headline metric: azimuth IRW, azimuth PSLR, azimuth peak offset and the
-//! navigation RMS (cross-track and LOS; with `--nav-only` the y, z and LOS RMS). Along x the
+//! One figure per headline metric: azimuth IRW, azimuth PSLR, azimuth peak offset, peak loss
+//! and the navigation RMS (cross-track and LOS; with `--nav-only` the y, z and LOS RMS). The
+//! azimuth IRW and the peak loss also draw what each target's predicted MoCo residual implies,
+//! one `S (predicted)` line per strategy ([`predicted_of`]). Along x the
 //! first varied key; each strategy's mean over seeds (of the per-seed target mean, see
 //! [`super::summary`]) with its 95 % CI. With more varied keys there is one panel per value
 //! (combination) of the other keys, in grid order, at most [`MAX_PANELS`].
@@ -21,6 +23,7 @@ pub fn plotted_metrics(nav_only: bool) -> Vec<(&'static str, &'static str)> {
             ("irw_azimuth_m", "azimuth IRW (m)"),
             ("pslr_azimuth_db", "azimuth PSLR (dB)"),
             ("peak_offset_azimuth_m", "azimuth peak offset (m)"),
+            ("peak_loss_db", "peak loss (dB)"),
         ]);
     }
     m.push(("nav_rms_error_y_m", "cross-track (y) nav RMS error (m)"));
@@ -32,6 +35,17 @@ pub fn plotted_metrics(nav_only: bool) -> Vec<(&'static str, &'static str)> {
         "LOS nav RMS error at the reference range (m)",
     ));
     m
+}
+
+/// The prediction drawn beside a measured metric, if the report has one: the peak loss and
+/// the azimuth IRW that each target's predicted MoCo residual implies (MODEL.md §6,
+/// [`crate::quality::moco_residual`]). Each strategy then has a second line, `S (predicted)`.
+pub fn predicted_of(metric: &str) -> Option<&'static str> {
+    match metric {
+        "peak_loss_db" => Some("predicted_peak_loss_db"),
+        "irw_azimuth_m" => Some("predicted_irw_azimuth_m"),
+        _ => None,
+    }
 }
 
 /// The figures of a sweep: `(file name, figure)` per plotted metric.
@@ -69,22 +83,27 @@ fn figure(plan: &Plan, summary: &Summary, metric: &str, label: &str) -> SweepFig
             } else {
                 String::new()
             };
-            let values = plan
-                .strategies
-                .iter()
-                .map(|s| {
-                    combos
-                        .iter()
-                        .map(|&c| {
-                            summary.get(c, s, metric).map(|st| Interval {
-                                mean: st.mean,
-                                low: st.ci95_low.unwrap_or(st.mean),
-                                high: st.ci95_high.unwrap_or(st.mean),
+            let series = |m: &str| {
+                plan.strategies
+                    .iter()
+                    .map(|s| {
+                        combos
+                            .iter()
+                            .map(|&c| {
+                                summary.get(c, s, m).map(|st| Interval {
+                                    mean: st.mean,
+                                    low: st.ci95_low.unwrap_or(st.mean),
+                                    high: st.ci95_high.unwrap_or(st.mean),
+                                })
                             })
-                        })
-                        .collect()
-                })
-                .collect();
+                            .collect::<Vec<_>>()
+                    })
+                    .collect::<Vec<_>>()
+            };
+            let mut values = series(metric);
+            if let Some(p) = predicted_of(metric) {
+                values.extend(series(p));
+            }
             Panel { title, values }
         })
         .collect();
@@ -97,7 +116,16 @@ fn figure(plan: &Plan, summary: &Summary, metric: &str, label: &str) -> SweepFig
         y_label: label.to_string(),
         x_key: plan.vary.first().map(|v| v.key.clone()),
         x_values,
-        strategies: plan.strategies.clone(),
+        strategies: plan
+            .strategies
+            .iter()
+            .cloned()
+            .chain(
+                predicted_of(metric)
+                    .into_iter()
+                    .flat_map(|_| plan.strategies.iter().map(|s| format!("{s} (predicted)"))),
+            )
+            .collect(),
         panels,
     }
 }

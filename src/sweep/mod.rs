@@ -66,6 +66,17 @@ pub const TARGET_METRICS: [&str; 17] = [
     "peak_slant_range_m",
 ];
 
+/// The per-target predictions of `sweep.csv` (MODEL.md §6, [`crate::quality::moco_residual`]):
+/// `report.json`'s optional `height_m`, `predicted_moco_residual_rad.{rms,peak}` (flattened),
+/// `predicted_peak_loss_db` and `predicted_irw_azimuth_m`; empty where the report has none.
+pub const PREDICTED_METRICS: [&str; 5] = [
+    "height_m",
+    "predicted_moco_residual_rms_rad",
+    "predicted_moco_residual_peak_rad",
+    "predicted_peak_loss_db",
+    "predicted_irw_azimuth_m",
+];
+
 /// Per-strategy image metrics, as in `report.json`.
 pub const IMAGE_METRICS: [&str; 3] = ["entropy", "contrast", "noise_floor_db"];
 
@@ -122,6 +133,7 @@ pub fn metric_names(nav_only: bool) -> Vec<&'static str> {
     } else {
         TARGET_METRICS
             .iter()
+            .chain(&PREDICTED_METRICS)
             .chain(&IMAGE_METRICS)
             .chain(&NAV_METRICS)
             .copied()

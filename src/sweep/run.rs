@@ -7,7 +7,7 @@
 //! are those of running it alone, bit for bit ([`pipeline::run_with_echo`]).
 
 use super::plan::{Plan, Prepared, RunSpec};
-use super::{Row, SweepError, TARGET_METRICS, input};
+use super::{PREDICTED_METRICS, Row, SweepError, TARGET_METRICS, input};
 use crate::pipeline::{self, PipelineError, Silent};
 use crate::quality::TargetQuality;
 use crate::scene::{EchoKey, Navigation, Scene};
@@ -20,10 +20,11 @@ fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
-/// A target's metrics by their `report.json` names (serialised, so the names cannot drift).
+/// A target's metrics by their `report.json` names (serialised, so the names cannot drift),
+/// then its predictions ([`PREDICTED_METRICS`]), which the report leaves out when unset.
 fn target_metrics(q: &TargetQuality) -> Result<Vec<Option<f64>>, SweepError> {
     let value = serde_json::to_value(q).map_err(|e| SweepError::Runtime(e.to_string()))?;
-    TARGET_METRICS
+    let mut metrics = TARGET_METRICS
         .iter()
         .map(|name| match value.get(*name) {
             Some(serde_json::Value::Null) => Ok(None),
@@ -32,7 +33,17 @@ fn target_metrics(q: &TargetQuality) -> Result<Vec<Option<f64>>, SweepError> {
                 "TargetQuality has no field {name}: update sweep::TARGET_METRICS"
             ))),
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    metrics.extend(PREDICTED_METRICS.iter().map(|name| {
+        let v = match name.strip_prefix("predicted_moco_residual_") {
+            Some(part) => value
+                .get("predicted_moco_residual_rad")
+                .and_then(|r| r.get(part.trim_end_matches("_rad"))),
+            None => value.get(*name),
+        };
+        v.and_then(serde_json::Value::as_f64).and_then(finite)
+    }));
+    Ok(metrics)
 }
 
 fn status_name(q: &TargetQuality) -> String {
