@@ -214,7 +214,8 @@ impl Nufft1 {
 
     /// [`Self::spread_grid`] with AVX2 and FMA: the Horner pass on four lanes per vector,
     /// fused (so the last bits of f64 differ from the portable path's), and the complex
-    /// accumulation two grid points per vector.
+    /// accumulation two grid points per vector. For `5 ≤ w ≤ 8` (tolerances 1e-3 to 1e-6) the
+    /// Horner pass runs in f32, eight lanes per vector ([`Self::spread_f32_avx2`]).
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA (`is_x86_feature_detected!`).
@@ -226,7 +227,7 @@ impl Nufft1 {
         unsafe {
             match self.poly.lanes {
                 4 => self.spread_vectors_avx2::<1>(grid, g, c),
-                8 => self.spread_vectors_avx2::<2>(grid, g, c),
+                8 => self.spread_f32_avx2(grid, g, c),
                 12 => self.spread_vectors_avx2::<3>(grid, g, c),
                 _ => self.spread_vectors_avx2::<4>(grid, g, c),
             }
@@ -249,7 +250,7 @@ impl Nufft1 {
         unsafe {
             match self.poly.lanes {
                 4 => self.spread4_vectors_avx2::<1>(grid, g, c),
-                8 => self.spread4_vectors_avx2::<2>(grid, g, c),
+                8 => self.spread4_f32_avx2(grid, g, c),
                 12 => self.spread4_vectors_avx2::<3>(grid, g, c),
                 _ => self.spread4_vectors_avx2::<4>(grid, g, c),
             }
@@ -333,6 +334,84 @@ impl Nufft1 {
                 _mm256_storeu_pd(p, _mm256_fmadd_pd(lo, strength, _mm256_loadu_pd(p)));
                 let p = p.add(4);
                 _mm256_storeu_pd(p, _mm256_fmadd_pd(hi, strength, _mm256_loadu_pd(p)));
+            }
+        }
+    }
+
+    /// The one-point path for `5 ≤ w ≤ 8`: the kernel's eight values by one f32 Horner pass
+    /// (eight lanes in one vector, half the FMAs of two f64 vectors), widened to f64 for the
+    /// accumulation, which stays f64. The fit's coefficients are below 0.87 in magnitude and
+    /// the kernel at most 1, so the f32 pass adds at most about `2⁻²⁴ · Σ|c_m|`: 7.6e-8
+    /// absolute at `w = 8` (checked over `t ∈ [−1, 1]`), which with the fit's own 1.6e-8 stays
+    /// a tenth below the 1e-6 that `w = 8` serves. The offset `t` is formed in f64 and only
+    /// then rounded (to 6e-8 of its `[−1, 1]` range), so the delay keeps its f64 precision.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn spread_f32_avx2(&self, grid: &mut [C64], g: f64, c: C64) {
+        // SAFETY: the caller guarantees the features.
+        unsafe { self.spread_f32_points_avx2::<1>(grid, &[g], &[c]) }
+    }
+
+    /// [`Self::spread_f32_avx2`] for four points, their Horner passes interleaved, then the
+    /// accumulations in order: the same bits as four one-point calls.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn spread4_f32_avx2(&self, grid: &mut [C64], g: &[f64; 4], c: &[C64; 4]) {
+        // SAFETY: the caller guarantees the features.
+        unsafe { self.spread_f32_points_avx2::<4>(grid, g, c) }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn spread_f32_points_avx2<const P: usize>(
+        &self,
+        grid: &mut [C64],
+        g: &[f64; P],
+        c: &[C64; P],
+    ) {
+        use std::arch::x86_64::*;
+        let half = 0.5 * self.width as f64;
+        let l0 = g.map(|g| (g - half).ceil());
+        let mut t = [_mm256_setzero_ps(); P];
+        for (t, (l0, g)) in t.iter_mut().zip(l0.iter().zip(g)) {
+            *t = _mm256_set1_ps((2.0 * (l0 - (g - half)) - 1.0) as f32);
+        }
+        let mut acc = [_mm256_setzero_ps(); P];
+        for coef in &self.poly.coef_paired_f32 {
+            // SAFETY: a row holds eight f32.
+            let k = unsafe { _mm256_loadu_ps(coef.as_ptr()) };
+            for (a, t) in acc.iter_mut().zip(&t) {
+                *a = _mm256_fmadd_ps(*a, *t, k);
+            }
+        }
+        for p in 0..P {
+            let start = (l0[p] as i64 + PAD as i64) as usize;
+            let cell = &mut grid[start..start + 8];
+            let strength = _mm256_set_pd(c[p].im, c[p].re, c[p].im, c[p].re);
+            let ptr = cell.as_mut_ptr() as *mut f64;
+            let halves = [
+                _mm256_castps256_ps128(acc[p]),
+                _mm256_extractf128_ps::<1>(acc[p]),
+            ];
+            for (q, h) in halves.iter().enumerate() {
+                // Each half is `[v0 v2 v1 v3]` of its four (`coef_paired_f32`); widened, the
+                // in-lane unpacks give `[v0 v0 v1 v1]` and `[v2 v2 v3 v3]`.
+                let a = _mm256_cvtps_pd(*h);
+                let lo = _mm256_unpacklo_pd(a, a);
+                let hi = _mm256_unpackhi_pd(a, a);
+                // SAFETY: `cell` holds 8 complex values, 16 f64, from `ptr`.
+                unsafe {
+                    let ptr = ptr.add(8 * q);
+                    _mm256_storeu_pd(ptr, _mm256_fmadd_pd(lo, strength, _mm256_loadu_pd(ptr)));
+                    let ptr = ptr.add(4);
+                    _mm256_storeu_pd(ptr, _mm256_fmadd_pd(hi, strength, _mm256_loadu_pd(ptr)));
+                }
             }
         }
     }
@@ -426,6 +505,8 @@ struct KernelPoly {
     /// out of the Horner pass as `[v0 v2 v1 v3]`, which two in-lane unpacks turn into the
     /// complex pairs `[v0 v0 v1 v1]`, `[v2 v2 v3 v3]` (the same values: the same bits).
     coef_paired: Vec<[f64; MAX_LANES]>,
+    /// The first eight lanes of `coef_paired` in f32: the AVX2 path's table for `w ≤ 8`.
+    coef_paired_f32: Vec<[f32; 8]>,
     /// Lanes evaluated per point: `w` rounded up to a multiple of 4.
     lanes: usize,
 }
@@ -477,7 +558,7 @@ impl KernelPoly {
         }
         mono.reverse();
         // Lanes 1 and 2 of every group of four swapped: the AVX2 paths' layout.
-        let coef_paired = mono
+        let coef_paired: Vec<[f64; MAX_LANES]> = mono
             .iter()
             .map(|row| {
                 let mut r = *row;
@@ -487,9 +568,14 @@ impl KernelPoly {
                 r
             })
             .collect();
+        let coef_paired_f32 = coef_paired
+            .iter()
+            .map(|row| std::array::from_fn(|i| row[i] as f32))
+            .collect();
         Self {
             coef: mono,
             coef_paired,
+            coef_paired_f32,
             lanes: width.div_ceil(4) * 4,
         }
     }
@@ -535,149 +621,4 @@ pub fn direct(x: &[f64], c: &[C64], n_modes: usize) -> Vec<C64> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use rand::{Rng, SeedableRng};
-
-    fn rel_l2(a: &[C64], b: &[C64]) -> f64 {
-        let num: f64 = a.iter().zip(b).map(|(p, q)| (p - q).norm_sqr()).sum();
-        let den: f64 = b.iter().map(|q| q.norm_sqr()).sum();
-        (num / den).sqrt()
-    }
-
-    fn points(n: usize, seed: u64) -> (Vec<f64>, Vec<C64>) {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let x = (0..n).map(|_| rng.random_range(-10.0..10.0)).collect();
-        let c = (0..n)
-            .map(|_| C64::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)))
-            .collect();
-        (x, c)
-    }
-
-    #[test]
-    fn gauss_legendre_integrates_polynomials_exactly() {
-        let (x, w) = gauss_legendre_unit(8);
-        // ∫₀¹ z^d dz = 1/(d+1), exact up to degree 2q − 1 = 15.
-        for d in 0..16 {
-            let s: f64 = x.iter().zip(&w).map(|(z, q)| q * z.powi(d)).sum();
-            assert!(
-                (s - 1.0 / (d as f64 + 1.0)).abs() < 1e-14,
-                "degree {d}: {s}"
-            );
-        }
-    }
-
-    #[test]
-    fn error_against_the_direct_sum_falls_with_the_tolerance_and_stays_within_it() {
-        let mut planner = FftPlanner::new();
-        for n_modes in [255usize, 256] {
-            let (x, c) = points(700, n_modes as u64);
-            let exact = direct(&x, &c, n_modes);
-            let mut last = f64::INFINITY;
-            for tol in [1e-3, 1e-6, 1e-9] {
-                let plan = Nufft1::new(n_modes, tol, &mut planner);
-                let mut out = vec![C64::new(0.0, 0.0); n_modes];
-                plan.execute(&x, &c, &mut out);
-                let err = rel_l2(&out, &exact);
-                println!(
-                    "M = {n_modes}, tolerance {tol:e}: w = {}, error {err:.3e}",
-                    plan.width
-                );
-                assert!(err < tol, "tolerance {tol:e}: relative L2 error {err:.3e}");
-                assert!(
-                    err < last,
-                    "tolerance {tol:e}: error {err:.3e} did not fall"
-                );
-                last = err;
-            }
-        }
-    }
-
-    #[test]
-    fn the_kernel_polynomials_follow_the_kernel() {
-        for width in [3usize, 5, 8, 11, 13] {
-            let beta = 2.30 * width as f64;
-            let poly = KernelPoly::new(beta, width);
-            let mut worst = 0.0f64;
-            for s in 0..=200 {
-                let delta = s as f64 / 200.0;
-                let mut v = [0.0; MAX_LANES];
-                poly.eval(2.0 * delta - 1.0, &mut v);
-                for (i, vi) in v.iter().enumerate().take(width) {
-                    let z = 2.0 * (i as f64 + delta) / width as f64 - 1.0;
-                    worst = worst.max((vi - kernel(beta, z)).abs());
-                }
-            }
-            // Width w serves tolerance 10^−(w−2) (`width_for`): the fit must stay a tenth below.
-            let serves = 10f64.powi(-(width as i32 - 2));
-            println!("w = {width}: polynomial error {worst:.3e}");
-            assert!(
-                worst < 0.1 * serves,
-                "w = {width}: polynomial error {worst:.3e}, tolerance served {serves:e}"
-            );
-        }
-    }
-
-    #[test]
-    fn a_point_on_a_grid_node_gives_a_pure_phase_ramp() {
-        // x = 2π·3/M: F_k = exp(−i k x) exactly in exact arithmetic.
-        let mut planner = FftPlanner::new();
-        let m = 64;
-        let plan = Nufft1::new(m, 1e-9, &mut planner);
-        let x = 2.0 * PI * 3.0 / m as f64;
-        let mut out = vec![C64::new(0.0, 0.0); m];
-        plan.execute(&[x], &[C64::new(1.0, 0.0)], &mut out);
-        for (j, o) in out.iter().enumerate() {
-            let k = mode_of(j, m) as f64;
-            let want = C64::from_polar(1.0, -k * x);
-            assert!((o - want).norm() < 1e-9, "mode {k}: {o} vs {want}");
-        }
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[test]
-    fn the_avx2_spreaders_agree_with_the_portable_one() {
-        // The vector paths fuse the Horner pass (FMA), so they agree with the portable
-        // spreader to rounding, not to the bit; the four-point one agrees with four calls of
-        // the one-point vector path to the bit (same sums, same order). Every width.
-        if !(std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma"))
-        {
-            panic!("this test needs AVX2 and FMA, which every CI machine here has");
-        }
-        for tolerance in [1e-2, 1e-6, 1e-9, 1e-14] {
-            let plan = Nufft1::new(100, tolerance, &mut FftPlanner::new());
-            let (x, c) = points(64, 9);
-            let n_f = plan.n_fine() as f64;
-            let g: Vec<f64> = x
-                .iter()
-                .map(|v| v.rem_euclid(2.0 * PI) * n_f / (2.0 * PI))
-                .collect();
-            let (mut portable, mut one, mut four) =
-                (plan.new_grid(), plan.new_grid(), plan.new_grid());
-            for (gi, ci) in g.iter().zip(&c) {
-                plan.spread_grid(&mut portable, *gi, *ci);
-                // SAFETY: checked above.
-                unsafe { plan.spread_grid_avx2(&mut one, *gi, *ci) };
-            }
-            for (gs, cs) in g.chunks(4).zip(c.chunks(4)) {
-                let gs: [f64; 4] = gs.try_into().unwrap();
-                let cs: [C64; 4] = cs.try_into().unwrap();
-                // SAFETY: checked above.
-                unsafe { plan.spread4_grid_avx2(&mut four, &gs, &cs) };
-            }
-            assert_eq!(
-                one,
-                four,
-                "width {}: four-point and one-point AVX2 paths",
-                plan.width()
-            );
-            let err = rel_l2(&one, &portable);
-            assert!(
-                err < 1e-14,
-                "width {}: AVX2 against portable {err:.2e}",
-                plan.width()
-            );
-        }
-    }
-}
+mod tests;
