@@ -91,7 +91,6 @@ fn run(args: RunArgs) -> Result<(), Failure> {
         scene::validate::validate_strategies(
             list,
             scene.nav.is_some(),
-            scene.nav.as_ref().is_some_and(|n| n.imu.inertial.is_some()),
             &scene.processing,
             "--strategies",
         )?;
@@ -316,13 +315,6 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
              use the paper scene",
             args.scene
         )));
-    }
-    if scene.nav.as_ref().is_some_and(|n| n.imu.inertial.is_some()) {
-        return Err(Failure::input(
-            "imu.model: \"inertial\" is not supported by sarmoco nav yet: it runs and plots \
-             imu+geostar-rts, which has no inertial error-state model (its Kalman filter \
-             assumes the polynomial IMU); use sarmoco run, or imu.model = \"polynomial\"",
-        ));
     }
     if args.seeds == 0 {
         return Err(Failure::input("--seeds: 0 runs nothing: use 1 or more"));

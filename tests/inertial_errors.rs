@@ -182,47 +182,31 @@ fn the_binary_exits_2_naming_the_key() {
     );
 }
 
-/// `imu+geostar-rts` filters with the polynomial IMU model: with the inertial IMU it is
-/// refused rather than reported with a 1σ that does not describe the IMU; a scene without a
-/// strategy list leaves it out of its default set.
+/// `imu+geostar-rts` filters with the inertial error state when `imu.model = "inertial"`
+/// (`fusion::inertial_rts`): the strategy is accepted, and a scene without a strategy list
+/// runs it by default, as with the polynomial IMU.
 #[test]
-fn rts_is_refused_with_the_inertial_imu() {
-    refused(
-        &[INERTIAL, "strategies=[\"imu+geostar-rts\"]"],
-        "strategies",
-        "no inertial error-state model",
-    );
-    input_error(
-        "inertial-rts",
+fn rts_is_accepted_with_the_inertial_imu() {
+    let s = scene::load(
+        "paper",
         &[
-            "run",
-            "paper",
-            "--set",
-            INERTIAL,
-            "--strategies",
-            "imu+geostar,imu+geostar-rts",
+            INERTIAL.to_string(),
+            "strategies=[\"imu+geostar-rts\"]".to_string(),
         ],
-        &["--strategies", "imu+geostar-rts", "imu.model"],
-    );
-    input_error(
-        "inertial-nav",
-        &["nav", "paper", "--set", INERTIAL, "--seeds", "2"],
-        &["imu.model", "sarmoco nav", "imu+geostar-rts"],
-    );
+    )
+    .unwrap();
+    assert_eq!(s.strategies, ["imu+geostar-rts"]);
     let mut text = include_str!("../scenes/paper.toml").to_string();
     text = text.replace(
         "strategies = [\"none\", \"imu\", \"geostar\", \"imu+geostar\", \"truth\"]\n",
         "",
     );
     let s = scene::from_str(&text, &[INERTIAL.to_string()]).unwrap();
-    assert!(
-        !s.strategies.iter().any(|n| n.contains("rts")),
-        "{:?}",
-        s.strategies
-    );
-    assert!(
-        s.strategies.iter().any(|n| n == "imu+geostar"),
-        "{:?}",
-        s.strategies
-    );
+    for name in ["imu+geostar", "imu+geostar-rts"] {
+        assert!(
+            s.strategies.iter().any(|n| n == name),
+            "{name} missing from the default list {:?}",
+            s.strategies
+        );
+    }
 }

@@ -9,7 +9,7 @@
 //! | `imu` | the IMU positions, cubic-interpolated to the pulse times |
 //! | `geostar` | GEOSTAR x and y and the altimeter z, each cubic-interpolated |
 //! | `imu+geostar` | the seed paper's eqs. 9–10: IMU plus a least-squares polynomial fit of the aid − IMU differences |
-//! | `imu+geostar-rts` | IMU minus the IMU error a Kalman filter and RTS smoother estimate from the same differences, with the scene's sensor error models ([`rts`]); reports its 1σ |
+//! | `imu+geostar-rts` | IMU minus the IMU error a Kalman filter and RTS smoother estimate from the same differences, with the scene's sensor error models ([`rts`]; with `imu.model = "inertial"` the strapdown error state, [`inertial_rts`]); reports its 1σ |
 //! | `truth` | the true track |
 //!
 //! ## The least-squares fusion (seed paper eqs. 9–10, MODEL.md §1)
@@ -26,12 +26,15 @@
 //! ## Kalman/RTS fusion
 //! `imu+geostar-rts` replaces the polynomial fit by the minimum-variance linear estimate of the
 //! IMU error given every aid epoch: a Kalman filter over the epochs, an RTS smoother back, the
-//! smoothed error at the pulse times. Its state model, numerics and references are in [`rts`].
+//! smoothed error at the pulse times. Its state model, numerics and references are in [`rts`],
+//! and for an inertial IMU, whose error is the strapdown error state (position, velocity and
+//! attitude errors and the sensor biases, coupled across axes), in [`inertial_rts`].
 //!
 //! ## References
 //! - Seed paper (MODEL.md §1), eqs. 7–10.
 //! - Golub & Van Loan, *Matrix Computations*, §5.3 (least squares by QR).
 
+pub mod inertial_rts;
 mod least_squares;
 mod metrics;
 pub mod rts;
@@ -39,6 +42,7 @@ pub mod rts;
 use crate::numerics::spline::{SplineError, interpolate_cubic_scalar};
 use crate::scene::Navigation;
 use crate::sensors::NavLog;
+use crate::sensors::inertial::Mechanisation;
 use crate::trajectory::{Track, TrajectoryError, interpolate_cubic, nominal_position_m};
 use least_squares::imu_geostar;
 pub use least_squares::{gm_residual_variance, ls_leverage, ls_theory_rms_m};
@@ -107,6 +111,8 @@ pub enum FusionError {
     MissingTruth,
     #[error("the {what} has no samples: check its rate and the flight duration")]
     NoSamples { what: &'static str },
+    #[error("inertial error-state Kalman/RTS fusion: {0}")]
+    InertialSmoother(RtsError),
     #[error("Kalman/RTS fusion on the {axis} axis: {source}")]
     Smoother {
         axis: &'static str,
@@ -289,6 +295,22 @@ fn imu_geostar_rts(
     // With the RDSS model the per-axis variance is the flight's mean predicted one.
     let [var_x_m2, var_y_m2] = nav.geostar_variance_xy_m2(sensors.geostar_variance_m2);
     let variances = [var_x_m2, var_y_m2, sensors.altimeter_std_m.powi(2)];
+    if let Some(spec) = &sensors.inertial {
+        let model = inertial_rts::ErrorStateModel::new(spec, &Mechanisation::earth());
+        let aids: [inertial_rts::AxisAid; 3] = std::array::from_fn(|a| inertial_rts::AxisAid {
+            t_s: diffs[a].1,
+            z_m: &diffs[a].0,
+            variance_m2: variances[a],
+        });
+        let s = inertial_rts::smooth(&model, &nav.imu, &aids, pulse_t_s, false)
+            .map_err(FusionError::InertialSmoother)?;
+        for (p, e) in corrected.position_m.iter_mut().zip(&s.error_m) {
+            for axis in 0..3 {
+                p[axis] -= e[axis];
+            }
+        }
+        return Ok((corrected, s.sigma_m));
+    }
     for (axis, (diff, t_epochs)) in diffs.iter().enumerate() {
         let s = rts::smooth_axis(sensors, t_epochs, diff, variances[axis], pulse_t_s).map_err(
             |source| FusionError::Smoother {

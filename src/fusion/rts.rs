@@ -13,8 +13,9 @@
 //!   (the filter would forget old epochs). With zero noise and a diffuse prior the filter is
 //!   the weighted least-squares quadratic fit, so `imu+geostar-rts` reduces to the seed
 //!   paper's `imu+geostar` when the IMU has no random part (the test
-//!   `rts_equals_the_ls_fit_for_a_polynomial_imu_error` checks it seed by seed). A later
-//!   inertial error kind (velocity random walk, MODEL.md §4) would be the place for one.
+//!   `rts_equals_the_ls_fit_for_a_polynomial_imu_error` checks it seed by seed). The
+//!   inertial IMU (`imu.model = "inertial"`), whose random walks do need process noise, has
+//!   its own error-state filter ([`super::inertial_rts`]).
 //!   Prior: zero mean, standard deviations 10³ m, 10² m/s, 10 m/s², far above any drift over
 //!   a flight, so the prior weighs ≲ 10⁻⁶ against the data (diffuse).
 //! - **Random part**, matching the kind the scene declares (`imu.random_kind`):
@@ -60,7 +61,7 @@
 //! - Särkkä, *Bayesian Filtering and Smoothing*, CUP 2013, §8.2 (RTS smoother).
 
 use crate::numerics::gauss_markov::{gauss_markov2_discrete_tc, gauss_markov2_time_constant_s};
-use crate::scene::{AltimeterConfig, GeostarConfig, ImuConfig, RandomKind};
+use crate::scene::{AltimeterConfig, GeostarConfig, ImuConfig, InertialErrors, RandomKind};
 use nalgebra::{SMatrix, SVector};
 
 /// What the Kalman/RTS fusion assumes about the sensors: the error models the scene declares.
@@ -71,6 +72,9 @@ pub struct SensorModel {
     pub imu_random_correlation_s: f64,
     pub geostar_variance_m2: f64,
     pub altimeter_std_m: f64,
+    /// With `imu.model = "inertial"`: the IMU's specification, which `imu+geostar-rts` filters
+    /// with instead of the polynomial model ([`super::inertial_rts`]).
+    pub inertial: Option<InertialErrors>,
 }
 
 impl SensorModel {
@@ -82,6 +86,7 @@ impl SensorModel {
             imu_random_correlation_s: imu.random_correlation_s,
             geostar_variance_m2: geostar.variance_m2,
             altimeter_std_m: altimeter.std_m,
+            inertial: imu.inertial,
         }
     }
 }
@@ -412,6 +417,7 @@ mod tests {
             imu_random_correlation_s: 10.0,
             geostar_variance_m2: 10.0,
             altimeter_std_m: 1.0,
+            inertial: None,
         }
     }
 

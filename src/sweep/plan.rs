@@ -370,7 +370,6 @@ pub fn prepare(req: &Request) -> Result<Prepared, SweepError> {
         scene::validate::validate_strategies(
             &listed,
             sc.nav.is_some(),
-            sc.nav.as_ref().is_some_and(|n| n.imu.inertial.is_some()),
             &sc.processing,
             if req.strategies.is_some() {
                 "--strategies"

@@ -9,6 +9,7 @@ use crate::trajectory::TrueTrajectory;
 use rayon::prelude::*;
 use std::sync::OnceLock;
 
+mod inertial;
 mod rts;
 
 // The seed scenario (MODEL.md §1, §9).

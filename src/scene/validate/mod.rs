@@ -445,23 +445,12 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         }
     }
 
-    let inertial_imu = nav.as_ref().is_some_and(|n| n.imu.inertial.is_some());
     let strategies = match &raw.strategies {
         Some(list) => list.clone(),
-        None if nav.is_some() => KNOWN_STRATEGIES
-            .iter()
-            .filter(|s| !(inertial_imu && **s == "imu+geostar-rts"))
-            .map(|s| s.to_string())
-            .collect(),
+        None if nav.is_some() => KNOWN_STRATEGIES.iter().map(|s| s.to_string()).collect(),
         None => vec!["truth".to_string()],
     };
-    validate_strategies(
-        &strategies,
-        nav.is_some(),
-        inertial_imu,
-        &processing,
-        "strategies",
-    )?;
+    validate_strategies(&strategies, nav.is_some(), &processing, "strategies")?;
     let strategies = with_focusers(strategies, &processing.focusers);
 
     let scene_name = raw.name.clone().unwrap_or_else(|| "scene".to_string());

@@ -8,14 +8,9 @@ use super::super::*;
 /// Checks a strategy list against the strategy grammar (`NAV[+pga|+md|+me][/bp]`, see
 /// [`crate::scene::strategy`]), the sensors the scene has and its processing: the injected
 /// azimuth QPE is a range-Doppler matched-filter error, so it refuses backprojection.
-///
-/// With `imu.model = "inertial"` (`inertial_imu`), `imu+geostar-rts` is refused: its Kalman
-/// model is still the polynomial-plus-Gauss-Markov one, so its track and its 1σ would not
-/// describe that IMU (issue 19's inertial error state is not built yet).
 pub fn validate_strategies(
     list: &[String],
     has_nav: bool,
-    inertial_imu: bool,
     processing: &Processing,
     key: &str,
 ) -> Result<(), SceneError> {
@@ -33,16 +28,6 @@ pub fn validate_strategies(
                 format!(
                     "strategy '{s}' needs navigation sensors, but the scene has no [imu], \
                      [geostar] and [altimeter] sections: add them or run truth/none"
-                ),
-            ));
-        }
-        if inertial_imu && spec.navigation == Navigation::ImuGeostarRts {
-            return Err(SceneError::new(
-                key,
-                format!(
-                    "strategy '{s}' has no inertial error-state model yet (its Kalman filter \
-                     assumes imu.model = \"polynomial\", so its track and 1σ would not fit \
-                     imu.model = \"inertial\"): drop it or use the polynomial IMU"
                 ),
             ));
         }
