@@ -416,7 +416,7 @@ pub fn smooth(
     let mut x_filt = Vec::with_capacity(n);
     let mut p_filt = Vec::with_capacity(n);
     let (mut x, mut p) = (Vector::zeros(), model.prior());
-    for k in 0..n {
+    for (k, node) in nodes.iter().enumerate() {
         if k > 0 {
             let (phi, q) = step(k);
             x = phi * x;
@@ -424,7 +424,7 @@ pub fn smooth(
         }
         x_pred.push(x);
         p_pred.push(p);
-        for (axis, aid) in nodes[k].aids.iter().enumerate() {
+        for (axis, aid) in node.aids.iter().enumerate() {
             let Some((z, r)) = *aid else { continue };
             // z = −δr_axis + n: H = −e_axis.
             let i = R + axis;
