@@ -144,3 +144,25 @@ fn inertial_rts_beats_the_ls_fit_and_reports_an_honest_sigma() {
         results.len()
     );
 }
+
+/// `sarmoco nav`'s library path with the inertial IMU: every strategy navigates, the
+/// smoother's 1σ is there for the plot, and the figure's data builds (`nav` no longer
+/// refuses the inertial IMU).
+#[test]
+fn nav_runs_and_plots_the_inertial_rts() {
+    let sets = [
+        "imu.model=inertial".to_string(),
+        "imu.grade=tactical".to_string(),
+    ];
+    let scene = scene::load("paper", &sets).unwrap();
+    let navigated = sarmoco::navigation::navigate(&scene, &Navigation::ALL).unwrap();
+    let (_, rts, rms) = navigated
+        .estimates
+        .iter()
+        .find(|(s, _, _)| *s == Navigation::ImuGeostarRts)
+        .expect("imu+geostar-rts is navigated");
+    let sigma = rts.sigma_m.as_ref().expect("the smoother reports its 1σ");
+    assert_eq!(sigma.len(), rts.track.t_s.len());
+    println!("seed 1: imu+geostar-rts navigation RMS {rms:?}");
+    sarmoco::output::navplot::NavigationPlot::from_navigated(&scene, &navigated).unwrap();
+}

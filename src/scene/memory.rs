@@ -25,7 +25,9 @@
 //!
 //! plus, for scenes with surfaces, two copies of the scatterer set (40 bytes each) and the
 //! reference image `M · 8`; plus what every stage holds: the tracks (`n_az · 24` bytes per track, `2 S + 4` of them),
-//! the navigation logs (64 bytes per IMU, GEOSTAR and altimeter sample), the turbulence
+//! the navigation logs (64 bytes per IMU, GEOSTAR and altimeter sample), with the inertial
+//! IMU the error-state smoother of `imu+geostar-rts` (5.7 kB per node: 50 nodes a second
+//! plus the aid epochs; `fusion::inertial_rts`), the turbulence
 //! splines (40 bytes per grid sample per axis) and a fixed 32 MB for the program, its font,
 //! the FFT plans and the theory's 131 072-point FFT.
 //!
@@ -153,8 +155,16 @@ fn navigation_bytes(scene: &Scene, n_az: f64, tracks: f64) -> f64 {
     let sensors = scene.nav.as_ref().map_or(0.0, |nav| {
         (nav.imu.rate_hz + nav.geostar.rate_hz + nav.altimeter.rate_hz) * d * 64.0
     });
+    // Per node three 18-state vectors and two 18 × 18 covariances in f64, plus the node.
+    let smoother = scene
+        .nav
+        .as_ref()
+        .filter(|nav| nav.imu.inertial.is_some())
+        .map_or(0.0, |nav| {
+            (d / 0.02 + (nav.geostar.rate_hz + nav.altimeter.rate_hz) * d) * 5_700.0
+        });
     let turbulence = scene.motion.turbulence.iter().flatten().count() as f64 * 10_000.0 * d * 40.0;
-    n_az * 24.0 * tracks + sensors + turbulence
+    n_az * 24.0 * tracks + sensors + smoother + turbulence
 }
 
 /// The default limit: half the available memory (`MemAvailable` of `/proc/meminfo`), else
