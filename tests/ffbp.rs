@@ -10,7 +10,10 @@
 use num_complex::Complex32;
 use rustfft::FftPlanner;
 use sarmoco::focus::Slc;
-use sarmoco::focus::backprojection::{self, ChipCentre, ffbp::FfbpSettings};
+use sarmoco::focus::backprojection::{
+    self, ChipCentre,
+    ffbp::{FfbpKernels, FfbpSettings},
+};
 use sarmoco::pipeline;
 use sarmoco::quality::{self, TargetStatus};
 use sarmoco::scene::{self, Scene};
@@ -124,4 +127,56 @@ fn ffbp_matches_exact_bp_on_every_target_of_ideal() {
 fn ffbp_matches_exact_bp_on_every_target_of_paper() {
     let scene = scene::load("paper", &[]).unwrap();
     assert_ffbp_matches_exact("paper", &scene);
+}
+
+/// FFBP on its vectorised kernels (stage 0 on the fast exact path's loop, merges with tabulated
+/// taps and polynomial phasors) against FFBP on the slow f64 reference kernels, on every chip
+/// of `ideal`: the same factorisation, so the difference is only the kernels' own. Bound: the
+/// issue's −60 dB for the fast exact path against its reference, whose f32 error analysis
+/// (`fast.rs`, at most about −64 dB per pixel-pulse) stage 0 inherits; the merges' table and
+/// phasor add below −100 dB (`merge.rs`).
+#[test]
+fn vectorised_ffbp_kernels_follow_the_reference_kernels() {
+    let scene = scene::load("ideal", &[]).unwrap();
+    let (_, _, track) = pipeline::true_motion(&scene).unwrap();
+    let raw = pipeline::synthesize_raw(&scene, &track);
+    let mut planner = FftPlanner::new();
+    let spectrum = pipeline::compress(&scene, &raw, &mut planner);
+    let centres: Vec<ChipCentre> = pipeline::expected_targets(&scene)
+        .iter()
+        .map(|e| ChipCentre {
+            azimuth_m: e.azimuth_m,
+            slant_range_m: e.slant_range_m,
+        })
+        .collect();
+    let mut form = |kernels: FfbpKernels| {
+        let settings = FfbpSettings {
+            kernels,
+            ..FfbpSettings::default()
+        };
+        backprojection::focus_ffbp(
+            &spectrum,
+            &scene,
+            &track.position_m,
+            &centres,
+            &mut planner,
+            &settings,
+        )
+        .unwrap()
+    };
+    let (fast, fast_pairs) = form(FfbpKernels::Vectorised);
+    let (slow, slow_pairs) = form(FfbpKernels::Reference);
+    let db = difference_db(&fast.data, &slow.data);
+    eprintln!("ideal: FFBP vectorised − reference kernels, relative L2 {db:.1} dB");
+    assert!(
+        db < -60.0,
+        "FFBP's vectorised kernels differ from the reference kernels by {db:.1} dB (bound −60 dB)"
+    );
+    // The pairs |u| ≤ 1 decides: the same up to pixel-pulses at the lobe's edge, where f32
+    // and f64 may round `|u|` to either side of 1 (a few per million).
+    let rel = (fast_pairs as f64 / slow_pairs as f64 - 1.0).abs();
+    assert!(
+        rel < 1e-5,
+        "stage-0 pairs: vectorised {fast_pairs}, reference {slow_pairs} (relative {rel:.2e}, bound 1e-5)"
+    );
 }

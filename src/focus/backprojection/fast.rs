@@ -58,7 +58,7 @@ pub const FAST_WEIGHT_TABLE: usize = 1 << 15;
 const ROUNDER: f32 = 12_582_912.0;
 
 /// `0..n` cut into `ceil(n / max)` near-equal ranges.
-fn split(n: usize, max: usize) -> Vec<Range<usize>> {
+pub(crate) fn split(n: usize, max: usize) -> Vec<Range<usize>> {
     let parts = n.div_ceil(max).max(1);
     (0..parts)
         .map(|i| i * n / parts..(i + 1) * n / parts)
@@ -326,10 +326,10 @@ fn accumulate_portable(
     }
 }
 
-/// One tile of a region: its rows and columns (region-relative) and its pixels.
-struct Tile {
-    rows: Range<usize>,
-    cols: Range<usize>,
+/// One tile: its rows and columns (region-relative, or a subimage's for FFBP) and its pixels.
+pub(crate) struct Tile {
+    pub(crate) rows: Range<usize>,
+    pub(crate) cols: Range<usize>,
     /// `[x_c, y_c, z_c]`, m.
     centre_m: [f64; 3],
     /// Along-track extent of its rows, m.
@@ -352,10 +352,22 @@ impl Tile {
             .clone()
             .map(|k| projector.x_m(region.rows.start + k))
             .collect();
+        let first_row = rows.start;
+        Tile::at(&xs, rows, cols, |a, j| prepared.point(first_row + a, j))
+    }
+
+    /// The tile of rows at along-track positions `xs` (one per row of `rows`) and columns
+    /// `cols`, pixel `(a, j)` (`a` counted from the tile's first row, `j` in `cols`) at
+    /// `point(a, j) = [y, z]` (`None` inside the nadir); `None` when every pixel is.
+    pub(crate) fn at(
+        xs: &[f64],
+        rows: Range<usize>,
+        cols: Range<usize>,
+        point: impl Fn(usize, usize) -> Option<[f64; 2]>,
+    ) -> Option<Tile> {
         // Each pixel's [y, z], on flat ground or on the DEM (`super::terrain`).
-        let points: Vec<Vec<Option<[f64; 2]>>> = rows
-            .clone()
-            .map(|k| cols.clone().map(|j| prepared.point(k, j)).collect())
+        let points: Vec<Vec<Option<[f64; 2]>>> = (0..xs.len())
+            .map(|a| cols.clone().map(|j| point(a, j)).collect())
             .collect();
         let span = |axis: usize| {
             points
@@ -411,6 +423,15 @@ impl Tile {
     }
 }
 
+/// The [`FAST_WEIGHT_TABLE`]-point weight table of the per-pixel loop.
+pub(crate) fn weight_table_f32(projector: &Projector) -> Vec<f32> {
+    projector
+        .weight_table(FAST_WEIGHT_TABLE)
+        .into_iter()
+        .map(|w| w as f32)
+        .collect()
+}
+
 /// Sums `region` into `out` (`[rows][cols]` row-major, already zero) tile by tile, in
 /// parallel, and returns the number of pixel-pulse pairs summed.
 pub(crate) fn sum(
@@ -430,11 +451,7 @@ pub(crate) fn sum_on(
     region: &Region,
     out: &mut [Complex32],
 ) -> u64 {
-    let table: Vec<f32> = projector
-        .weight_table(FAST_WEIGHT_TABLE)
-        .into_iter()
-        .map(|w| w as f32)
-        .collect();
+    let table = weight_table_f32(projector);
     let mut tiles = Vec::new();
     for rows in split(region.rows.len(), TILE_ROWS) {
         for cols in split(region.cols.len(), TILE_COLS) {
@@ -470,15 +487,66 @@ fn tile_sum(
     tile: &Tile,
     table: &[f32],
 ) -> (Vec<f32>, Vec<f32>, f64) {
-    let n = tile.pixels.dx.len();
-    let (mut re, mut im, mut count) = (vec![0.0f32; n], vec![0.0f32; n], vec![0.0f32; n]);
+    let mut sums = TileSums::new(tile);
+    add_pulses(
+        path,
+        projector,
+        prepared,
+        tile,
+        0.0,
+        table,
+        prepared.p0..prepared.p1,
+        &mut sums,
+    );
+    let pairs = sums.count.iter().map(|&c| c as f64).sum();
+    (sums.re, sums.im, pairs)
+}
+
+/// A tile's running sums, one entry per (padded) pixel: `Σ w s e^{j2πt}` and the pulses whose
+/// main lobe saw the pixel.
+pub(crate) struct TileSums {
+    pub(crate) re: Vec<f32>,
+    pub(crate) im: Vec<f32>,
+    pub(crate) count: Vec<f32>,
+}
+
+impl TileSums {
+    /// Zero sums for `tile`.
+    pub(crate) fn new(tile: &Tile) -> Self {
+        let n = tile.pixels.dx.len();
+        Self {
+            re: vec![0.0; n],
+            im: vec![0.0; n],
+            count: vec![0.0; n],
+        }
+    }
+}
+
+/// Adds the pulses `pulses` (a subrange of `prepared.p0..prepared.p1`) to a tile's sums, those
+/// that may see it: the carrier is `exp(+j4π f0 R / c)` of each pixel's own range (the tile
+/// centre's integer cycles dropped, which changes no phase). The tile is taken `shift_x_m`
+/// further along track than it was built (its pixels' offsets from its centre are unchanged),
+/// so that FFBP's first stage builds one tile per column group and moves it from row to row.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn add_pulses(
+    path: SimdPath,
+    projector: &Projector,
+    prepared: &Prepared,
+    tile: &Tile,
+    shift_x_m: f64,
+    table: &[f32],
+    pulses: Range<usize>,
+    sums: &mut TileSums,
+) {
     let window_len = prepared.window_len;
     let cycles_per_m = projector.carrier_rad_per_m / TAU;
     let [xc, yc, zc] = tile.centre_m;
-    for p in prepared.p0..prepared.p1 {
+    let xc = xc + shift_x_m;
+    let x_span_m = (tile.x_span_m.0 + shift_x_m, tile.x_span_m.1 + shift_x_m);
+    for p in pulses {
         let apc = &projector.track_m[p];
         // The smallest |dx| over the tile's rows: skip pulses that see none of them.
-        let (lo, hi) = (tile.x_span_m.0 - apc[0], tile.x_span_m.1 - apc[0]);
+        let (lo, hi) = (x_span_m.0 - apc[0], x_span_m.1 - apc[0]);
         let min_dx = if lo > 0.0 {
             lo
         } else if hi < 0.0 {
@@ -523,11 +591,9 @@ fn tile_sum(
             &consts,
             data,
             table,
-            &mut re,
-            &mut im,
-            &mut count,
+            &mut sums.re,
+            &mut sums.im,
+            &mut sums.count,
         );
     }
-    let pairs = count.iter().map(|&c| c as f64).sum();
-    (re, im, pairs)
 }

@@ -1,0 +1,119 @@
+//! Factorised backprojection against fast exact backprojection on the same grid, measured
+//! interleaved on one thread in process CPU time: each round forms the `ideal` scene's centre
+//! target's chip widened to ±200 m of azimuth (1601 × 70 pixels, as `benches/focus.rs`
+//! `backprojection/wide_chip_*`) by both, and the FFBP image's difference from the exact one
+//! (relative L2 over the chip) is printed once.
+//!
+//! Run: `cargo run --release --example ffbp_ratio -- 3` (rounds; default 3), optionally with
+//! `FIRST_PULSES MERGE` after the rounds to try other factorisations (defaults:
+//! `FfbpSettings::default()`), and `reference` after those to run FFBP's slow reference kernels.
+
+use rustfft::FftPlanner;
+use sarmoco::focus::backprojection::{self, ChipCentre, ffbp::FfbpKernels, ffbp::FfbpSettings};
+use sarmoco::{echo, pipeline, scene};
+
+/// CPU seconds used by this process so far.
+fn cpu_s() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: a valid clock id and a valid out-pointer.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    if rc == 0 {
+        t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+    } else {
+        f64::NAN
+    }
+}
+
+fn arg(i: usize, name: &str, default: usize) -> usize {
+    match std::env::args().nth(i).map(|a| a.parse::<usize>()) {
+        None => default,
+        Some(Ok(n)) if n > 0 => n,
+        Some(_) => {
+            eprintln!("error: {name} (argument {i}) must be a positive integer");
+            std::process::exit(2);
+        }
+    }
+}
+
+fn main() {
+    let rounds = arg(1, "the number of rounds", 3);
+    let mut settings = FfbpSettings::default();
+    settings.first_pulses = arg(2, "FIRST_PULSES", settings.first_pulses);
+    settings.merge = arg(3, "MERGE", settings.merge);
+    if std::env::args().nth(4).as_deref() == Some("reference") {
+        settings.kernels = FfbpKernels::Reference;
+    }
+    if settings.merge < 2 {
+        eprintln!("error: MERGE (argument 3) must be at least 2");
+        std::process::exit(2);
+    }
+    let wide = scene::load(
+        "ideal",
+        &[
+            "processing.bp_region=\"chips\"".into(),
+            "processing.bp_chip_azimuth_m=200".into(),
+        ],
+    )
+    .expect("the built-in scene loads");
+    let track = pipeline::true_motion(&wide)
+        .expect("trajectory")
+        .2
+        .position_m;
+    let raw = echo::synthesize(&wide, &track);
+    let mut planner = FftPlanner::new();
+    let spectrum = pipeline::compress(&wide, &raw, &mut planner);
+    let expected = pipeline::expected_targets(&wide);
+    let one = [ChipCentre {
+        azimuth_m: expected[1].azimuth_m,
+        slant_range_m: expected[1].slant_range_m,
+    }];
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a one-thread pool");
+    let (mut exact_cpu, mut ffbp_cpu) = (vec![], vec![]);
+    for round in 0..rounds {
+        let c = cpu_s();
+        let (exact, pairs) = pool
+            .install(|| backprojection::focus_counted(&spectrum, &wide, &track, &one, &mut planner))
+            .expect("exact backprojection runs");
+        let e = cpu_s() - c;
+        let c = cpu_s();
+        let (fast, _) = pool
+            .install(|| {
+                backprojection::focus_ffbp(&spectrum, &wide, &track, &one, &mut planner, &settings)
+            })
+            .expect("FFBP runs");
+        let f = cpu_s() - c;
+        if round == 0 {
+            let (mut d2, mut r2) = (0.0f64, 0.0f64);
+            for (a, b) in fast.data.iter().zip(&exact.data) {
+                d2 += (a - b).norm_sqr() as f64;
+                r2 += b.norm_sqr() as f64;
+            }
+            println!(
+                "first_pulses {} merge {}: FFBP − exact, relative L2 {:.1} dB; exact {pairs} pairs",
+                settings.first_pulses,
+                settings.merge,
+                10.0 * (d2 / r2).log10()
+            );
+        }
+        println!(
+            "round {round}: exact {e:.3} CPU-s, FFBP {f:.3} CPU-s, ratio {:.2}",
+            e / f
+        );
+        exact_cpu.push(e);
+        ffbp_cpu.push(f);
+    }
+    exact_cpu.sort_by(f64::total_cmp);
+    ffbp_cpu.sort_by(f64::total_cmp);
+    let (e, f) = (exact_cpu[rounds / 2], ffbp_cpu[rounds / 2]);
+    println!(
+        "median of {rounds} rounds, one thread, 1601 × 70 pixels: exact {e:.3} CPU-s, FFBP {f:.3} \
+         CPU-s: FFBP is {:.1}× faster",
+        e / f
+    );
+}
