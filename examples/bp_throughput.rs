@@ -5,7 +5,9 @@
 //! of wall time. On a shared machine the CPU time is what one core gave the run; the wall time
 //! also counts the time the scheduler gave other jobs.
 //!
-//! Run: `cargo run --release --example bp_throughput -- 5` (rounds; default 3).
+//! Run: `cargo run --release --example bp_throughput -- 5` (rounds; default 3). The last line,
+//! `chip: ROWS x COLS pixels, P pulses per pixel, K range samples, fast R pairs/CPU-s`, is what
+//! `scripts/fastsar-bench` reads to time FastSAR on the same counts (`P` = pairs / pixels).
 
 use rustfft::FftPlanner;
 use sarmoco::focus::backprojection::{self, ChipCentre, Interpolation};
@@ -116,5 +118,14 @@ fn main() {
         n / rc,
         n / rw,
         rc / fc
+    );
+    let grid = backprojection::output_grid(&spectrum, &scene);
+    let region = &backprojection::regions(&scene, &grid, &one)[0];
+    let (rows, cols) = (region.rows.len(), region.cols.len());
+    println!(
+        "chip: {rows} x {cols} pixels, {} pulses per pixel, {} range samples, fast {:.4e} pairs/CPU-s",
+        (n / (rows * cols) as f64).round(),
+        spectrum.grid.n_rg,
+        n / fc
     );
 }
