@@ -350,16 +350,17 @@ fn bp_region_keys_are_validated() {
 }
 
 /// `bp_region = "full"` forms every pixel, block by block, and agrees with `chips` where the
-/// chips are: a narrow swath and a short flight keep the full grid small (2400 × 38 pixels, in
-/// three row blocks; too narrow for a 64-sample quality chip, so only the pixels are compared).
+/// chips are: a narrow swath and a short flight keep the full grid small (6000 × 38 pixels, in
+/// two row blocks of 4096, the chip across their boundary at 1024 m; too narrow for a
+/// 64-sample quality chip, so only the pixels are compared).
 #[test]
 fn full_region_agrees_with_the_chips() {
     let set = |region: &str| -> Vec<String> {
         [
-            "platform.duration_s=4",
+            "platform.duration_s=10",
             "swath.near_range_m=9985",
             "swath.far_range_m=10015",
-            "targets=[{name = \"c\", position_m = [300.0, 8660.254, 0.0]}]",
+            "targets=[{name = \"c\", position_m = [1024.0, 8660.254, 0.0]}]",
         ]
         .iter()
         .map(|s| s.to_string())

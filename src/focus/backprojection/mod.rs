@@ -116,8 +116,12 @@ pub mod terrain;
 /// Range upsampling factor of the compressed pulses before interpolation.
 pub const UPSAMPLE: usize = 8;
 /// Rows per block in the `full` region: bounds the upsampled data held at once (about
-/// `(rows + aperture) × swath samples × 8` complex values, ~100 MB for the default scene).
-const FULL_BLOCK_ROWS: usize = 1024;
+/// `(rows + aperture) × swath samples × 8` complex values, ~210 MB for the default scene).
+/// Each block upsamples the pulses of its rows and of an aperture beside them, and FFBP's
+/// subimages cover a block plus an interpolation margin of about 100 m each side, so longer
+/// blocks repeat less: 4096 rows (1024 m) cut FFBP's stage-0 pairs on the whole `paper` grid
+/// by a third against 1024 rows (README, "Factorised backprojection").
+const FULL_BLOCK_ROWS: usize = 4096;
 /// Entries of the azimuth weight table over `u ∈ [−1, 1]`.
 const WEIGHT_TABLE: usize = 4096;
 
