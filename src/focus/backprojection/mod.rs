@@ -120,7 +120,7 @@ pub const UPSAMPLE: usize = 8;
 /// Each block upsamples the pulses of its rows and of an aperture beside them, and FFBP's
 /// subimages cover a block plus an interpolation margin of about 100 m each side, so longer
 /// blocks repeat less: 4096 rows (1024 m) cut FFBP's stage-0 pairs on the whole `paper` grid
-/// by a third against 1024 rows (README, "Factorised backprojection").
+/// by a third against 1024 rows (README, "Backprojection", the `/ffbp` cost).
 const FULL_BLOCK_ROWS: usize = 4096;
 /// Entries of the azimuth weight table over `u ∈ [−1, 1]`.
 const WEIGHT_TABLE: usize = 4096;

@@ -19,7 +19,7 @@
 //! the whole row.
 //!
 //! **Factorisation.** Stage 0 backprojects subapertures of [`FfbpSettings::first_pulses`]
-//! pulses exactly (f64 range and carrier, cubic reads of the 8× data, the per-pixel-pulse
+//! pulses exactly (f64 tile centres and exact f32 offsets, cubic reads of the 8× data, the per-pixel-pulse
 //! weight `W_a(u/2) cos^{3/2} φ` and `|u| ≤ 1` of the exact path, so the aperture weighting
 //! is exact). Each later stage merges [`FfbpSettings::merge`] neighbouring subimages: at each
 //! parent sample `X`, `Ĩ_P(X) = Σ_c Ĩ_c(X) exp(j k (R_c(X) − R_P(X)))`, the child read by an
@@ -38,9 +38,9 @@
 //! per-target IRW, PSLR and phase differences are measured in `tests/ffbp.rs`.
 //!
 //! **Kernels** ([`FfbpKernels`]). By default stage 0 runs on the fast exact path's
-//! vectorised per-pixel loop ([`stage0`]: f64 tile centres, exact f32 offsets, the same
-//! error bound) and the merges on a vectorised row kernel ([`merge`]: taps from a table,
-//! f64 ranges, polynomial phasors); [`reference`](mod@reference) keeps the f64 loops they
+//! vectorised per-pixel loop (`ffbp/stage0.rs`: f64 tile centres, exact f32 offsets, the same
+//! error bound) and the merges on a vectorised row kernel (`ffbp/merge.rs`: taps from a table,
+//! f64 ranges, polynomial phasors); `ffbp/reference.rs` keeps the f64 loops they
 //! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−91.2 dB).
 //!
 //! **Cost.** A stage with subapertures of `L` pulses holds `N_pulses / L` subimages of
@@ -54,7 +54,7 @@
 //! `first_pulses` goes from 16 to 4, while the early merges' samples grow as `1 / L`: on the
 //! wide chip of `examples/ffbp_ratio.rs` 16 and 8 pulses tie, 4 is slower (with merges of 2
 //! or 4), so the defaults stay. Stage 0 is then about nine tenths of the time (perf), the
-//! per-pixel loop of the exact path. Measured in README, "Factorised backprojection".
+//! per-pixel loop of the exact path. Measured in README, "Backprojection" (the `/ffbp` paragraphs).
 //!
 //! Assumptions: those of the exact path (parent module doc: stop and go, ground plane
 //! `z = 0`); the track's along-track coordinate advances by about `v / PRF` per pulse, which
@@ -75,9 +75,9 @@ use rayon::prelude::*;
 /// Which kernels form the subimages and the merges.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FfbpKernels {
-    /// Stage 0 on the fast exact kernel, merges vectorised ([`stage0`], [`merge`]).
+    /// Stage 0 on the fast exact kernel, merges vectorised (`ffbp/stage0.rs`, `ffbp/merge.rs`).
     Vectorised,
-    /// The slow exact loops they are checked against ([`reference`](mod@reference)).
+    /// The slow exact loops they are checked against (`ffbp/reference.rs`).
     Reference,
 }
 
