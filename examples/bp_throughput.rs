@@ -9,27 +9,13 @@
 //! `chip: ROWS x COLS pixels, P pulses per pixel, K range samples, fast R pairs/CPU-s`, is what
 //! `scripts/fastsar-bench` reads to time FastSAR on the same counts (`P` = pairs / pixels).
 
-use rustfft::FftPlanner;
-use sarmoco::focus::backprojection::{self, ChipCentre, Interpolation};
-use sarmoco::{echo, pipeline, scene};
-use std::time::Instant;
+#[path = "../benches/support/chip.rs"]
+mod chip;
 
-/// CPU seconds used by this process so far.
-fn cpu_s() -> f64 {
-    #[cfg(target_os = "linux")]
-    {
-        let mut t = libc::timespec {
-            tv_sec: 0,
-            tv_nsec: 0,
-        };
-        // SAFETY: a valid clock id and a valid out-pointer.
-        let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
-        if rc == 0 {
-            return t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9;
-        }
-    }
-    f64::NAN
-}
+use rustfft::FftPlanner;
+use sarmoco::focus::backprojection::{self, Interpolation};
+use sarmoco::scene;
+use std::time::Instant;
 
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -46,27 +32,13 @@ fn main() {
         }
     };
     let scene = scene::load("ideal", &[]).expect("the built-in scene loads");
-    let track = pipeline::true_motion(&scene)
-        .expect("trajectory")
-        .2
-        .position_m;
-    let raw = echo::synthesize(&scene, &track);
     let mut planner = FftPlanner::new();
-    let spectrum = pipeline::compress(&scene, &raw, &mut planner);
-    let expected = pipeline::expected_targets(&scene);
-    let one = [ChipCentre {
-        azimuth_m: expected[1].azimuth_m,
-        slant_range_m: expected[1].slant_range_m,
-    }];
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("a one-thread pool");
+    let (track, spectrum, one, pool) = chip::centre_chip(&scene, &mut planner);
     let (mut fast_cpu, mut fast_wall, mut ref_cpu, mut ref_wall) = (vec![], vec![], vec![], vec![]);
     let mut pairs = 0u64;
     for round in 0..rounds {
         let mut time = |reference: bool| {
-            let (c, w) = (cpu_s(), Instant::now());
+            let (c, w) = (chip::cpu_s(), Instant::now());
             let n = pool.install(|| {
                 if reference {
                     backprojection::focus_reference(
@@ -83,7 +55,7 @@ fn main() {
                 .expect("backprojection runs")
                 .1
             });
-            (n, cpu_s() - c, w.elapsed().as_secs_f64())
+            (n, chip::cpu_s() - c, w.elapsed().as_secs_f64())
         };
         let (n, fc, fw) = time(false);
         let (_, rc, rw) = time(true);

@@ -8,24 +8,12 @@
 //! `FIRST_PULSES MERGE` after the rounds to try other factorisations (defaults:
 //! `FfbpSettings::default()`), and `reference` after those to run FFBP's slow reference kernels.
 
-use rustfft::FftPlanner;
-use sarmoco::focus::backprojection::{self, ChipCentre, ffbp::FfbpKernels, ffbp::FfbpSettings};
-use sarmoco::{echo, pipeline, scene};
+#[path = "../benches/support/chip.rs"]
+mod chip;
 
-/// CPU seconds used by this process so far.
-fn cpu_s() -> f64 {
-    let mut t = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: a valid clock id and a valid out-pointer.
-    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
-    if rc == 0 {
-        t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
-    } else {
-        f64::NAN
-    }
-}
+use rustfft::FftPlanner;
+use sarmoco::focus::backprojection::{self, ffbp::FfbpKernels, ffbp::FfbpSettings};
+use sarmoco::scene;
 
 fn arg(i: usize, name: &str, default: usize) -> usize {
     match std::env::args().nth(i).map(|a| a.parse::<usize>()) {
@@ -58,36 +46,22 @@ fn main() {
         ],
     )
     .expect("the built-in scene loads");
-    let track = pipeline::true_motion(&wide)
-        .expect("trajectory")
-        .2
-        .position_m;
-    let raw = echo::synthesize(&wide, &track);
     let mut planner = FftPlanner::new();
-    let spectrum = pipeline::compress(&wide, &raw, &mut planner);
-    let expected = pipeline::expected_targets(&wide);
-    let one = [ChipCentre {
-        azimuth_m: expected[1].azimuth_m,
-        slant_range_m: expected[1].slant_range_m,
-    }];
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("a one-thread pool");
+    let (track, spectrum, one, pool) = chip::centre_chip(&wide, &mut planner);
     let (mut exact_cpu, mut ffbp_cpu) = (vec![], vec![]);
     for round in 0..rounds {
-        let c = cpu_s();
+        let c = chip::cpu_s();
         let (exact, pairs) = pool
             .install(|| backprojection::focus_counted(&spectrum, &wide, &track, &one, &mut planner))
             .expect("exact backprojection runs");
-        let e = cpu_s() - c;
-        let c = cpu_s();
+        let e = chip::cpu_s() - c;
+        let c = chip::cpu_s();
         let (fast, _) = pool
             .install(|| {
                 backprojection::focus_ffbp(&spectrum, &wide, &track, &one, &mut planner, &settings)
             })
             .expect("FFBP runs");
-        let f = cpu_s() - c;
+        let f = chip::cpu_s() - c;
         if round == 0 {
             let (mut d2, mut r2) = (0.0f64, 0.0f64);
             for (a, b) in fast.data.iter().zip(&exact.data) {

@@ -146,77 +146,54 @@ pub(crate) fn add_child(
             && child.im.len() == child.n_rows * width,
         "ffbp merge: rows of different widths"
     );
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: the CPU has AVX2 and FMA, checked just above.
-        unsafe {
-            return add_child_avx2(
-                child,
-                first,
-                x,
-                columns,
-                k,
-                parent_range_m,
-                scratch,
-                out_re,
-                out_im,
-            );
-        }
-    }
-    add_child_portable(
+    let read = Read {
         child,
         first,
         x,
         columns,
         k,
         parent_range_m,
-        scratch,
-        out_re,
-        out_im,
-    );
+    };
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        unsafe { return add_child_avx2(&read, scratch, out_re, out_im) };
+    }
+    add_child_portable(&read, scratch, out_re, out_im);
+}
+
+/// One read of a child at azimuth `x`, its taps from `first` (the weights in the scratch).
+struct Read<'a> {
+    child: &'a Subimage,
+    first: isize,
+    x: f64,
+    columns: &'a Columns,
+    k: f64,
+    parent_range_m: &'a [f64],
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
 unsafe fn add_child_avx2(
-    child: &Subimage,
-    first: isize,
-    x: f64,
-    columns: &Columns,
-    k: f64,
-    parent_range_m: &[f64],
+    read: &Read,
     scratch: &mut Scratch,
     out_re: &mut [f32],
     out_im: &mut [f32],
 ) {
-    add_child_portable(
+    add_child_portable(read, scratch, out_re, out_im);
+}
+
+/// The two loops (module doc); lengths checked by the caller.
+#[inline(always)]
+fn add_child_portable(read: &Read, scratch: &mut Scratch, out_re: &mut [f32], out_im: &mut [f32]) {
+    let Read {
         child,
         first,
         x,
         columns,
         k,
         parent_range_m,
-        scratch,
-        out_re,
-        out_im,
-    );
-}
-
-/// The two loops (module doc); lengths checked by the caller.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn add_child_portable(
-    child: &Subimage,
-    first: isize,
-    x: f64,
-    columns: &Columns,
-    k: f64,
-    parent_range_m: &[f64],
-    scratch: &mut Scratch,
-    out_re: &mut [f32],
-    out_im: &mut [f32],
-) {
+    } = *read;
     let width = columns.y_m.len();
     let (v_re, v_im) = (&mut scratch.re[..width], &mut scratch.im[..width]);
     v_re.fill(0.0);
