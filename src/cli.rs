@@ -93,6 +93,7 @@ fn run(args: RunArgs) -> Result<(), Failure> {
             scene.nav.is_some(),
             scene.nav.as_ref().is_some_and(|n| n.imu.inertial.is_some()),
             &scene.processing,
+            scene.radar.squint_deg,
             "--strategies",
         )?;
         scene.strategies = scene::validate::with_focusers(list.clone(), &scene.processing.focusers);

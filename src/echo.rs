@@ -5,9 +5,18 @@
 //! `s(τ, t_k) = Σ σ_n G(u) rect((τ − 2R/c)/Tp) exp(jπ Kr (τ − 2R/c)²) exp(−j4π f0 R / c)`,
 //!
 //! with `R = |P(t_k) − T_n|` the exact 3-D range from the **true** antenna position (stop and go),
-//! `G(u) = sinc²(u)` the two-way pattern of a broadside antenna, `u = La sin φ / λ`, and
+//! `G(u) = sinc²(u)` the two-way pattern, `u = La (sin φ − sin θ_sq) / λ`, and
 //! `sin φ = (x_T − x_P) / R` the along-track direction cosine of the line of sight. Only the
 //! main lobe `|u| ≤ 1` is simulated.
+//!
+//! **Squint** (`radar.squint_deg = θ_sq`, forward positive): the beam centre is the line of
+//! sight with `sin φ = sin θ_sq`, seen at Doppler `f_dc = 2 v sin θ_sq / λ`. The pattern is
+//! taken in sine space (the form of an electronically steered aperture; for a rotated one it
+//! holds to first order in `φ − θ_sq` with `La` replaced by `La cos θ_sq`): `u = La (f_η −
+//! f_dc) / (2v)`, so the Doppler spectrum is the broadside one moved to `f_dc`, and the
+//! processed band `4v/La` and its theory are unchanged. A target at closest-approach range
+//! `R0` is at beam centre `R0 tan θ_sq` before its zero-Doppler point, at slant range
+//! `R0 / cos θ_sq`; the raw window is widened for it (`Scene::recorded_range_m`).
 //!
 //! Two paths produce the same samples:
 //! - [`direct`]: the reference. It visits every sample of every pulse for every target and
@@ -56,7 +65,10 @@ fn pulse_target(scene: &Scene, apc_m: &[f64; 3], target: &EchoTarget) -> Option<
     let dy = target.position_m[1] - apc_m[1];
     let dz = target.position_m[2] - apc_m[2];
     let range_m = (dx * dx + dy * dy + dz * dz).sqrt();
-    let u = scene.radar.antenna_length_m * (dx / range_m) / scene.radar.wavelength_m();
+    // Off the (squinted) beam centre in sine space: `sin θ_sq` is exactly 0 at broadside, so
+    // there the expression is the broadside one bit for bit.
+    let u = scene.radar.antenna_length_m * (dx / range_m - scene.radar.squint_sin())
+        / scene.radar.wavelength_m();
     if u.abs() > 1.0 {
         return None;
     }

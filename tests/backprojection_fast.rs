@@ -277,6 +277,7 @@ fn tile_case() -> (TilePixels, Pulses, Vec<Complex32>, Vec<f32>) {
             let rc2 = ax * ax + ay * ay + az * az;
             let rc = f64::sqrt(rc2);
             let consts = PulseConsts {
+                u_centre: 0.0,
                 ax: ax as f32,
                 ay: ay as f32,
                 az: az as f32,

@@ -71,14 +71,16 @@ struct Model {
     grid: DataGrid,
     /// `La / λ`.
     u_per_sin: f64,
+    /// `La sin θ_sq / λ`: the beam centre's `u` offset (0 at broadside; echo.rs, "Squint").
+    u_centre: f64,
     /// `−4π f0 / c`, rad per metre.
     carrier_rad_per_m: f64,
     /// `2 fs / c`, samples per metre of range.
     samples_per_m: f64,
     /// `τ0 fs`.
     start_samples: f64,
-    /// The beam's half-window in x, m.
-    half_window_m: f64,
+    /// The beam's window in `x_scatterer − x_APC`, m: `(lowest, highest)`.
+    window_m: (f64, f64),
     /// The replica's DFT `P_m / N` (FFT order): the IDFT's scale folded in.
     replica: Vec<C64>,
 }
@@ -105,14 +107,21 @@ impl Model {
         let scale = 1.0 / n as f64;
         replica.iter_mut().for_each(|v| *v *= scale);
         let (_, far_m) = scene.recorded_range_m();
-        let half_window_m = scene.half_aperture_m(far_m + scene.motion_bound_m()) + 1.0;
+        // The leads at the nearest and farthest range any echo comes from (`r tan φ` is
+        // monotonic in r), a metre wider either side.
+        let near_m = scene.swath.near_range_m - scene.motion_bound_m();
+        let (near_lo, near_hi) = scene.aperture_leads_m(near_m);
+        let (far_lo, far_hi) = scene.aperture_leads_m(far_m + scene.motion_bound_m());
+        let window_m = (near_lo.min(far_lo) - 1.0, near_hi.max(far_hi) + 1.0);
+        let u_per_sin = scene.radar.antenna_length_m / scene.radar.wavelength_m();
         Self {
             grid,
-            u_per_sin: scene.radar.antenna_length_m / scene.radar.wavelength_m(),
+            u_per_sin,
+            u_centre: u_per_sin * scene.radar.squint_sin(),
             carrier_rad_per_m: -4.0 * PI * scene.radar.carrier_hz / C_MPS,
             samples_per_m: 2.0 * fs / C_MPS,
             start_samples: grid.fast_time_start_s * fs,
-            half_window_m,
+            window_m,
             replica,
         }
     }
@@ -125,7 +134,9 @@ impl Model {
         let dy = s.position_m[1] - apc[1];
         let dz = s.position_m[2] - apc[2];
         let range_m = (dx * dx + dy * dy + dz * dz).sqrt();
-        let u = self.u_per_sin * dx / range_m;
+        // `(La/λ)(sin φ − sin θ_sq)`, written so that at broadside (`u_centre` = 0) it is the
+        // broadside expression bit for bit.
+        let u = (self.u_per_sin * dx - self.u_centre * range_m) / range_m;
         if u.abs() > 1.0 {
             return None;
         }
@@ -165,7 +176,7 @@ impl Model {
         let mut u = [0.0f64; L];
         for i in 0..L {
             range_m[i] = (d[0][i] * d[0][i] + d[1][i] * d[1][i] + d[2][i] * d[2][i]).sqrt();
-            u[i] = self.u_per_sin * d[0][i] / range_m[i];
+            u[i] = (self.u_per_sin * d[0][i] - self.u_centre * range_m[i]) / range_m[i];
         }
         let mut inside = [false; L];
         for i in 0..L {
@@ -187,8 +198,8 @@ impl Model {
 
     /// Indices of the scatterers (sorted by x) inside the beam window of `apc`.
     fn window(&self, x_m: &[f64], apc: &[f64; 3]) -> std::ops::Range<usize> {
-        let lo = x_m.partition_point(|&x| x < apc[0] - self.half_window_m);
-        let hi = x_m.partition_point(|&x| x <= apc[0] + self.half_window_m);
+        let lo = x_m.partition_point(|&x| x < apc[0] + self.window_m.0);
+        let hi = x_m.partition_point(|&x| x <= apc[0] + self.window_m.1);
         lo..hi.max(lo)
     }
 }

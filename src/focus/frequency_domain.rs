@@ -33,8 +33,11 @@ pub(crate) struct Shared<'a> {
     pub reference_range_m: f64,
     /// Fast time of range sample 0, s.
     pub fast_time_start_s: f64,
-    /// Doppler of each azimuth bin, Hz.
+    /// Absolute Doppler of each azimuth bin, unwrapped about the centroid, Hz
+    /// ([`super::unwrapped_dopplers_hz`]).
     pub dopplers_hz: &'a [f64],
+    /// The Doppler centroid the band is processed about, Hz ([`super::doppler_centroid_hz`]).
+    pub doppler_centroid_hz: f64,
     /// First range column of the image.
     pub first: usize,
     /// Secondary range compression on (`processing.src`).

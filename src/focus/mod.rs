@@ -18,6 +18,12 @@
 //!
 //! Every image is on the zero-Doppler grid of MODEL.md §2: row `k` at along-track position
 //! `x = v t_k`, column `j` at slant range `range_origin_m + j · range_spacing_m`.
+//!
+//! **Squint** (`radar.squint_deg`, docs/focusers.md): every focuser processes the Doppler band
+//! about the centroid [`doppler_centroid_hz`], with the azimuth FFT's bins unwrapped about it
+//! ([`unwrapped_dopplers_hz`]), and still places each target at its **zero-Doppler**
+//! position (closest approach), so that the images of all focusers overlay and the scorer
+//! searches where it always has.
 
 pub mod autofocus;
 pub mod backprojection;
@@ -29,8 +35,36 @@ pub mod range_compression;
 pub mod range_doppler;
 pub mod rcmc;
 
+use crate::numerics::fft::bin_frequency_hz;
+use crate::scene::Scene;
 use num_complex::Complex32;
 use serde::Serialize;
+
+/// The Doppler centroid the focusers process about, Hz: `2 v sin θ_sq / λ` from the radar's
+/// known squint (`radar.squint_deg`; C&W eq. 4.33). The one place it is decided, so that an
+/// estimate from the data (issue 19) can replace it.
+pub fn doppler_centroid_hz(scene: &Scene) -> f64 {
+    scene.radar.doppler_centroid_hz(scene.platform.speed_mps)
+}
+
+/// The absolute Doppler of each of the `n_az` azimuth FFT bins, unwrapped about the centroid
+/// `centroid_hz`: bin `b` at `f_b + m PRF`, the alias in `[f_dc − PRF/2, f_dc + PRF/2)`
+/// (`f_b` = [`bin_frequency_hz`]). The sampled spectrum of a beam centred on `f_dc` and
+/// narrower than the PRF is the continuous one at these frequencies (C&W §5.4), so the exact
+/// 2-D spectrum forms (`D(f_η)`, SRC, Stolt) hold at them. At zero centroid, the bins' own
+/// frequencies, bit for bit.
+pub fn unwrapped_dopplers_hz(n_az: usize, prf_hz: f64, centroid_hz: f64) -> Vec<f64> {
+    (0..n_az)
+        .map(|b| {
+            let f = bin_frequency_hz(b, n_az, prf_hz);
+            if centroid_hz == 0.0 {
+                return f;
+            }
+            let m = ((centroid_hz - f) / prf_hz + 0.5).floor();
+            f + m * prf_hz
+        })
+        .collect()
+}
 
 /// The grid of a focused image, row-major `[azimuth][range]`. Row `k` is at along-track
 /// `x = azimuth_origin_m + k · azimuth_spacing_m`; column `j` at slant range

@@ -31,10 +31,22 @@
 //! compression and RCMC is applied in the wavenumber domain literature (C&W §8.4; Reigber et
 //! al., IEEE TGRS 44(11), 2006): it leaves the same two-step residual as the RDA.
 //!
+//! **Squint** (`radar.squint_deg`): the Doppler bins are unwrapped about the centroid
+//! (`focus::unwrapped_dopplers_hz`), so every expression above holds at the absolute `f_η`.
+//! The Stolt-mapped band of a row is then centred near `f0 (D − 1)` (−146 MHz at 10°, X
+//! band), beyond `fs/2`: each row's output frequencies are taken as `f_τ' = f0 (D − 1) + g`,
+//! `g` the FFT bins ([`OmegaK::stolt_shift_hz`]), and step 3's placement acts on `g` alone.
+//! After the range IFFT over `g`, a target at `R0` carries `exp(−j4π (r − R_ref)(f0 + f0 (D
+//! − 1)) / c)` at its own bin on a baseband envelope; pass 3's phase turns that into the RDA's
+//! `exp(−j4π r f0 D / c)` as before (`α = 4π (f0 + shift − f0 D) / c`, zero to rounding, and
+//! `β = −4π R_ref (f0 + shift) / c`). No approximation is added. The mapped band is `B/D`
+//! wide, so the zero-Doppler range IRW is `D` times the broadside one, as for every
+//! focuser (docs/focusers.md).
+//!
 //! **Approximation**: none in the focusing of a straight track but the interpolation's own
 //! error (the mapping is exact for every range and Doppler); the stop-and-go model.
 //!
-//! Assumptions: broadside geometry (zero Doppler centroid), the Doppler band inside the PRF.
+//! Assumptions: the Doppler band inside the PRF about the centroid.
 
 use super::Slc;
 use super::frequency_domain::{RangePhase, RowScratch, Shared, Variant};
@@ -80,6 +92,19 @@ impl OmegaK {
         }
     }
 
+    /// The output range frequency the Stolt-mapped band of Doppler bin `d` is centred on,
+    /// Hz: `f0 (D − 1)` under squint (−146 MHz at 10°, X band: beyond `fs/2`, so each row's
+    /// output frequencies are unwrapped about it), 0 at broadside, where the band stays
+    /// within a few MHz of zero and the rows are not shifted.
+    #[inline]
+    pub(crate) fn stolt_shift_hz(shared: &Shared, d: f64) -> f64 {
+        if shared.doppler_centroid_hz == 0.0 {
+            0.0
+        } else {
+            shared.carrier_hz * (d - 1.0)
+        }
+    }
+
     /// The Stolt mapping: the input range frequency for output `f_τ'` at Doppler `f_η`.
     #[inline]
     pub(crate) fn stolt_input_hz(shared: &Shared, output_hz: f64, doppler_hz: f64) -> f64 {
@@ -111,7 +136,7 @@ impl Variant for OmegaK {
         &self,
         shared: &Shared,
         b: usize,
-        _d: f64,
+        d: f64,
         row: &mut [Complex32],
         out: &mut [Complex32],
         scratch: &mut RowScratch,
@@ -143,15 +168,19 @@ impl Variant for OmegaK {
         centred[half..].copy_from_slice(&row[..positive]);
         let mapped = &mut mapped[..n];
         let reach_hz = self.band_half_hz + (self.interpolator.taps() as f64) * df;
-        let position = |m: usize| {
-            let f_out = (m as f64 - half as f64) * df;
-            Self::stolt_input_hz(shared, f_out, doppler) / df + half as f64
+        // Output index m is at f_τ' = shift + (m − half)·df (squint: the module doc).
+        let shift = Self::stolt_shift_hz(shared, d);
+        let f_out = |m: usize| {
+            let g = (m as f64 - half as f64) * df;
+            if shift == 0.0 { g } else { shift + g }
         };
+        let position =
+            |m: usize| Self::stolt_input_hz(shared, f_out(m), doppler) / df + half as f64;
         let mut m = 0;
         while m < n {
             let end = (m + STOLT_SEGMENT).min(n);
-            let f_lo = Self::stolt_input_hz(shared, (m as f64 - half as f64) * df, doppler);
-            let f_hi = Self::stolt_input_hz(shared, (end as f64 - half as f64) * df, doppler);
+            let f_lo = Self::stolt_input_hz(shared, f_out(m), doppler);
+            let f_hi = Self::stolt_input_hz(shared, f_out(end), doppler);
             let seg = &mut mapped[m..end];
             if f_hi < -reach_hz || f_lo > reach_hz {
                 seg.fill(Complex32::new(0.0, 0.0));
@@ -178,6 +207,17 @@ impl Variant for OmegaK {
     fn pre_azimuth(&self, shared: &Shared, _b: usize, d: f64) -> RangePhase {
         // ω-K's data carry exp(−j4π (r − R_ref) f0 / c); the RDA's exp(−j4π r f0 D / c).
         let k = 4.0 * PI * shared.carrier_hz / C_MPS;
+        let shift = Self::stolt_shift_hz(shared, d);
+        if shift != 0.0 {
+            // Unwrapped about the shift, the data carry exp(−j4π (r − R_ref)(f0 + shift) / c)
+            // (module doc, "Squint").
+            let k_shifted = 4.0 * PI * (shared.carrier_hz + shift) / C_MPS;
+            return RangePhase {
+                alpha_rad_per_m: k_shifted - k * d,
+                beta_rad: -k_shifted * shared.reference_range_m,
+                gamma_rad_per_m2: 0.0,
+            };
+        }
         RangePhase {
             alpha_rad_per_m: k * (1.0 - d),
             beta_rad: -k * shared.reference_range_m,

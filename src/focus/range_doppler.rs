@@ -245,7 +245,11 @@ fn focus_core(
             .get_inplace_scratch_len()
             .max(rg.forward.get_inplace_scratch_len()),
     };
-    let dopplers: Vec<f64> = (0..n_az).map(|b| bin_frequency_hz(b, n_az, prf)).collect();
+    // Absolute Doppler per bin, unwrapped about the centroid (squint; `focus` module doc):
+    // every step below is written at the absolute Doppler, and the band, window and QPE are
+    // centred on the centroid.
+    let centroid_hz = super::doppler_centroid_hz(scene);
+    let dopplers = super::unwrapped_dopplers_hz(n_az, prf, centroid_hz);
     let d_of: Vec<Option<f64>> = dopplers
         .iter()
         .map(|&f| migration_factor(f, lambda, v))
@@ -268,8 +272,8 @@ fn focus_core(
     let weights: Vec<f32> = dopplers
         .iter()
         .map(|&f| {
-            if f.abs() <= band_half_hz {
-                (window.weight(f / scene.azimuth_band_hz()) * scale) as f32
+            if (f - centroid_hz).abs() <= band_half_hz {
+                (window.weight((f - centroid_hz) / scene.azimuth_band_hz()) * scale) as f32
             } else {
                 0.0
             }
@@ -297,6 +301,7 @@ fn focus_core(
         reference_range_m: r_ref,
         fast_time_start_s: grid.fast_time_start_s,
         dopplers_hz: &dopplers,
+        doppler_centroid_hz: centroid_hz,
         first,
         src,
         range: &rg,
@@ -470,7 +475,7 @@ fn focus_core(
         .zip(&weights)
         .map(|(&f, &w)| {
             if qpe_rad != 0.0 && w != 0.0 {
-                FRAC_PI_4 + qpe_rad * (f / band_half_hz).powi(2)
+                FRAC_PI_4 + qpe_rad * ((f - centroid_hz) / band_half_hz).powi(2)
             } else {
                 FRAC_PI_4
             }

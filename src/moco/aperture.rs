@@ -637,6 +637,7 @@ mod tests {
             carrier_hz: f0,
             reference_los_m: Vec::new(),
             dem: Default::default(),
+            squint_tan: 0.0,
         };
         g.reference_los_m = vec![0.0; 100];
         let res = ApertureResidual::new(&g);

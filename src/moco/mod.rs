@@ -26,6 +26,13 @@
 //! costs a few height lookups per pulse and bin, so the flat DEM keeps the one-square-root
 //! path below, bit for bit.
 //!
+//! **Squint** (`radar.squint_deg = θ_sq`): the beam centre looks `θ_sq` ahead, so the LOS
+//! of both steps is the squinted one: `T(r)` is the point of closest-approach range `r` at
+//! `x = v t + r tan θ_sq` (`MocoGeometry::los_error_m`), evaluated exactly per pulse. An
+//! along-track error `dx` then enters the LOS too, as `−dx sin θ_sq`. The range-dependent
+//! step keys it by the zero-Doppler range of the bin, the range the focusers' RCMC has moved
+//! each target to.
+//!
 //! Assumptions: targets on the DEM (on `z = 0` without one) for the second-order geometry; the
 //! correction uses the LOS at beam centre, so an aperture-dependent residual of about
 //! `dy sin θ · φ²/2` is left (MODEL.md §6), which [`aperture`] (SATA, `processing.moco =
@@ -87,6 +94,9 @@ pub struct MocoGeometry {
     reference_los_m: Vec<f64>,
     /// The processor's DEM (`processing.dem`; flat by default).
     pub dem: crate::scene::topography::Dem,
+    /// `tan θ_sq` of the radar's squint (`radar.squint_deg`; 0 at broadside): the beam
+    /// centre's target for range `r` is `r tan θ_sq` ahead of the APC (module doc, "Squint").
+    pub squint_tan: f64,
 }
 
 impl MocoGeometry {
@@ -100,6 +110,7 @@ impl MocoGeometry {
             carrier_hz: scene.radar.carrier_hz,
             reference_los_m: Vec::new(),
             dem: scene.processing.dem.clone(),
+            squint_tan: scene.radar.squint_tan(),
         };
         g.reference_los_m = (0..g.estimated_m.len())
             .map(|k| g.los_error_m(k, g.reference_range_m))
@@ -117,10 +128,31 @@ impl MocoGeometry {
 
     /// `Δr(t_k; r)`, to the DEM point of range `r` (module doc).
     pub fn los_error_m(&self, k: usize, r_m: f64) -> f64 {
+        if self.squint_tan != 0.0 {
+            return self.squinted_los_error_m(k, r_m);
+        }
         if self.dem.is_flat() {
             return los_error_m(&self.estimated_m[k], &self.nominal_m(k), r_m);
         }
         los_error_on_dem_m(&self.estimated_m[k], &self.nominal_m(k), r_m, &self.dem)
+    }
+
+    /// `Δr(t_k; r)` along the squinted beam centre: to the point of closest-approach range `r`
+    /// (on the DEM, or `z = 0` inside the nadir or on flat ground) `r tan θ_sq` ahead of the
+    /// nominal APC.
+    fn squinted_los_error_m(&self, k: usize, r_m: f64) -> f64 {
+        let nominal = self.nominal_m(k);
+        let x = nominal[0] + r_m * self.squint_tan;
+        let h = nominal[2];
+        let flat = || ((r_m * r_m - h * h).max(0.0).sqrt(), 0.0);
+        let (y, z) = if self.dem.is_flat() {
+            flat()
+        } else {
+            self.dem.ground_point(x, r_m, h).unwrap_or_else(flat)
+        };
+        let dist =
+            |p: &[f64; 3]| ((p[0] - x).powi(2) + (p[1] - y).powi(2) + (p[2] - z).powi(2)).sqrt();
+        dist(&self.estimated_m[k]) - dist(&nominal)
     }
 
     /// `Δr_ref(t_k)` at the reference range.
@@ -213,7 +245,8 @@ impl SecondOrder {
             offset_m2,
             cross_m: g.estimated_m.iter().map(|p| p[1]).collect(),
             reference_los_m: g.reference_los_m.clone(),
-            terrain: (!g.dem.is_flat()).then(|| g.clone()),
+            // The squinted LOS (and any DEM) takes the exact per-pulse form.
+            terrain: (!g.dem.is_flat() || g.squint_tan != 0.0).then(|| g.clone()),
         }
     }
 
@@ -301,6 +334,7 @@ mod tests {
             carrier_hz: f0,
             reference_los_m: Vec::new(),
             dem: Default::default(),
+            squint_tan: 0.0,
         };
         g.reference_los_m = (0..64).map(|k| g.los_error_m(k, r_ref)).collect();
         let r = 8_900.0;

@@ -31,6 +31,12 @@ pub fn quality_config(scene: &Scene) -> QualityConfig {
         search_range_m: scene.processing.search_range_m,
         rules: scene.quality,
         keep_chip: true,
+        // A squinted image is scored in its own frame (`quality::deskew`).
+        deskew: (scene.radar.squint_deg != 0.0).then(|| crate::quality::deskew::Deskew {
+            carrier_hz: scene.radar.carrier_hz,
+            speed_mps: scene.platform.speed_mps,
+            doppler_centroid_hz: crate::focus::doppler_centroid_hz(scene),
+        }),
     }
 }
 

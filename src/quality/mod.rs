@@ -50,6 +50,7 @@ pub mod autofocus;
 pub mod chip;
 pub mod cut;
 mod defocus;
+pub mod deskew;
 mod image;
 pub mod image_domain;
 pub mod moco_residual;
@@ -89,6 +90,8 @@ pub struct QualityConfig {
     pub rules: QualityRules,
     /// Return the upsampled chip (4 MB at 64² × 16²); sweeps that only need numbers turn it off.
     pub keep_chip: bool,
+    /// A squinted image's chip is deskewed before its cuts ([`deskew`]); `None` at broadside.
+    pub deskew: Option<deskew::Deskew>,
 }
 
 impl Default for QualityConfig {
@@ -100,6 +103,7 @@ impl Default for QualityConfig {
             search_range_m: 20.0,
             rules: QualityRules::default(),
             keep_chip: true,
+            deskew: None,
         }
     }
 }
@@ -368,7 +372,10 @@ fn measure(
 
     let u = config.upsample;
     let up_n = n * u;
-    let up = PLANNER.with(|p| chip::upsample_chip(&chip, n, n, u, &mut p.borrow_mut()));
+    let up = PLANNER.with(|p| match &config.deskew {
+        Some(d) => deskew::upsample_deskewed(&chip, n, u, grid, d, &mut p.borrow_mut()),
+        None => chip::upsample_chip(&chip, n, n, u, &mut p.borrow_mut()),
+    });
     let power: Vec<f64> = up.iter().map(|s| s.norm_sqr()).collect();
     let (peak_flat, peak_power) = power.iter().copied().enumerate().fold(
         (0, 0.0),

@@ -198,12 +198,40 @@ impl Scene {
     /// The slant ranges whose echoes the raw window is guaranteed to hold whole:
     /// `[near_range_m − D − G, far_range_m + D + G]`. The grid's smooth-length rounding may
     /// record more at the far end; no rule relies on that slack.
+    ///
+    /// With a squint (`radar.squint_deg ≠ 0`) the far end is widened by the far target's
+    /// range walk: the main lobe sees it out to `R_far / cos φ_edge`, where `sin φ_edge =
+    /// |sin θ_sq| + λ/La` is the lobe edge farthest from zero Doppler (about `R0 / cos θ_sq`
+    /// plus the lobe's half width). The near end stays at the swath's near range: the image is
+    /// formed on the zero-Doppler grid, whose columns are the record's.
     pub fn recorded_range_m(&self) -> (f64, f64) {
         let margin_m = self.raw_margin_m();
-        (
-            self.swath.near_range_m - margin_m,
-            self.swath.far_range_m + margin_m,
-        )
+        let far_m = if self.radar.squint_deg == 0.0 {
+            self.swath.far_range_m
+        } else {
+            let (lead_lo, lead_hi) = self.aperture_leads_m(self.swath.far_range_m);
+            let lead = lead_lo.abs().max(lead_hi.abs());
+            self.swath.far_range_m.hypot(lead)
+        };
+        (self.swath.near_range_m - margin_m, far_m + margin_m)
+    }
+
+    /// The along-track leads `x_T − x_APC` over which the main lobe (`|u| ≤ 1`, echo.rs) sees
+    /// a target at closest-approach range `r_m`, lowest first: `r tan φ` for
+    /// `sin φ = sin θ_sq ∓ λ/La`. At broadside `(−X, X)`, `X` = [`Self::half_aperture_m`]
+    /// (the same bits).
+    pub fn aperture_leads_m(&self, r_m: f64) -> (f64, f64) {
+        if self.radar.squint_deg == 0.0 {
+            let half = self.half_aperture_m(r_m);
+            return (-half, half);
+        }
+        let width = self.radar.wavelength_m() / self.radar.antenna_length_m;
+        let lead = |sin_phi: f64| {
+            let s = sin_phi.clamp(-0.999, 0.999);
+            r_m * s / (1.0 - s * s).sqrt()
+        };
+        let centre = self.radar.squint_sin();
+        (lead(centre - width), lead(centre + width))
     }
 
     /// Pulses in the flight: `t_k = k / PRF` for `t_k < duration_s`.

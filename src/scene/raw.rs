@@ -48,6 +48,7 @@ pub struct RawRadar {
     pub prf_hz: f64,
     pub antenna_length_m: f64,
     pub allow_azimuth_aliasing: Option<bool>,
+    pub squint_deg: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

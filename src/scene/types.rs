@@ -18,6 +18,10 @@ pub struct Radar {
     pub prf_hz: f64,
     pub antenna_length_m: f64,
     pub allow_azimuth_aliasing: bool,
+    /// Mounting squint of the beam centre in the slant plane, degrees, forward (toward +x)
+    /// positive: the beam centre's line of sight has along-track direction cosine
+    /// `sin θ_sq` ([`Self::squint_sin`]). 0 is broadside.
+    pub squint_deg: f64,
 }
 
 impl Radar {
@@ -27,6 +31,31 @@ impl Radar {
     /// Chirp rate `Kr = B / Tp`, Hz/s (MODEL.md §3).
     pub fn chirp_rate_hz_per_s(&self) -> f64 {
         self.bandwidth_hz / self.pulse_len_s
+    }
+    /// `sin θ_sq`: the along-track direction cosine of the beam centre's line of sight.
+    /// Exactly 0 at broadside, so that every squinted expression reduces to the broadside one
+    /// bit for bit.
+    pub fn squint_sin(&self) -> f64 {
+        if self.squint_deg == 0.0 {
+            0.0
+        } else {
+            self.squint_deg.to_radians().sin()
+        }
+    }
+    /// `tan θ_sq`: the beam centre's along-track lead over the zero-Doppler point, per metre
+    /// of closest-approach range (`x_T − x_APC = R0 tan θ_sq`). Exactly 0 at broadside.
+    pub fn squint_tan(&self) -> f64 {
+        if self.squint_deg == 0.0 {
+            0.0
+        } else {
+            self.squint_deg.to_radians().tan()
+        }
+    }
+    /// The Doppler centroid of the squinted beam, `f_dc = 2 v sin θ_sq / λ`, Hz (C&W eq.
+    /// 4.33). The focusers take it through [`crate::focus::doppler_centroid_hz`], the one
+    /// place an estimate from the data would replace it.
+    pub fn doppler_centroid_hz(&self, speed_mps: f64) -> f64 {
+        2.0 * speed_mps * self.squint_sin() / self.wavelength_m()
     }
     /// Slant-range resolution cell `c / (2B)`, m.
     pub fn slant_resolution_m(&self) -> f64 {

@@ -372,6 +372,7 @@ pub fn prepare(req: &Request) -> Result<Prepared, SweepError> {
             sc.nav.is_some(),
             sc.nav.as_ref().is_some_and(|n| n.imu.inertial.is_some()),
             &sc.processing,
+            sc.radar.squint_deg,
             if req.strategies.is_some() {
                 "--strategies"
             } else {

@@ -95,6 +95,8 @@ pub struct PulseConsts {
     pub inv_rc: f32,
     /// `La / λ`.
     pub u_per_sin: f32,
+    /// The squinted beam centre's `u` (`Projector::beam_u`; 0 at broadside).
+    pub u_centre: f32,
     /// Index of the upsampled sample at or below the centre's delay, and the fraction above.
     pub base: i32,
     pub pos_frac: f32,
@@ -267,7 +269,7 @@ fn accumulate_portable(
         // LLVM does not vectorise; a NaN gives some integer, which the clamps make safe.
         // `1 / (R_c + δr) ≈ (1 − δr / R_c) / R_c`: relative error `(δr / R_c)²`, below 10⁻⁶,
         // and `u` only picks the weight and the lobe's edge.
-        let u = c.u_per_sin * (c.ax + dx[i]) * (c.inv_rc * (1.0 - dr * c.inv_rc));
+        let u = c.u_per_sin * (c.ax + dx[i]) * (c.inv_rc * (1.0 - dr * c.inv_rc)) - c.u_centre;
         let inside = u.abs() <= 1.0;
         // 32-bit indices, widened only at the load, so that the gathers take 32-bit lanes.
         let entry = (((u + 1.0) * c.table_scale + ROUNDER).to_bits() as i32 - rounder_bits)
@@ -479,21 +481,15 @@ fn tile_sum(
         let apc = &projector.track_m[p];
         // The smallest |dx| over the tile's rows: skip pulses that see none of them.
         let (lo, hi) = (tile.x_span_m.0 - apc[0], tile.x_span_m.1 - apc[0]);
-        let min_dx = if lo > 0.0 {
-            lo
-        } else if hi < 0.0 {
-            -hi
-        } else {
-            0.0
-        };
-        if min_dx > projector.half_aperture_m {
+        if !projector.leads_meet(lo, hi) {
             continue;
         }
         let (ax, ay, az) = (xc - apc[0], yc - apc[1], zc - apc[2]);
         let rc2 = ax * ax + ay * ay + az * az;
         let rc = rc2.sqrt();
-        // Every pixel has |u| ≥ (La/λ) min|dx| / (R_c + max|δ|): skip if that exceeds 1.
-        if projector.u_per_sin * min_dx > rc + tile.half_diagonal_m {
+        // Every pixel has |u| ≥ (La/λ) min|dx| / (R_c + max|δ|) at broadside: skip if that
+        // exceeds 1 (with squint, the same bound about the beam centre).
+        if !projector.lobe_may_reach(lo, hi, rc, tile.half_diagonal_m) {
             continue;
         }
         let pos = projector.sample_at(prepared, rc);
@@ -507,6 +503,7 @@ fn tile_sum(
             rc2: rc2 as f32,
             inv_rc: (1.0 / rc) as f32,
             u_per_sin: projector.u_per_sin as f32,
+            u_centre: projector.u_centre as f32,
             base: base as i32,
             pos_frac: (pos - base) as f32,
             samples_per_m: projector.samples_per_m() as f32,

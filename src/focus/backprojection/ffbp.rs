@@ -218,7 +218,7 @@ pub(crate) fn sum(
                             continue;
                         }
                         let r = distance(apc, x, y);
-                        let u = projector.u_per_sin * dxp / r;
+                        let u = projector.beam_u(dxp, r);
                         if u.abs() > 1.0 {
                             continue;
                         }

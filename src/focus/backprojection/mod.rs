@@ -434,8 +434,13 @@ pub(crate) struct Projector<'a> {
     pub(crate) track_m: &'a [[f64; 3]],
     grid: ImageGrid,
     altitude_m: f64,
-    /// `La / λ`: `u = (La / λ) sin φ`.
+    /// `La / λ`: `u = (La / λ) sin φ − u_centre`.
     pub(crate) u_per_sin: f64,
+    /// `(La / λ) sin θ_sq`: the squinted beam centre's `u` (0 at broadside).
+    pub(crate) u_centre: f64,
+    /// The leads `x_pixel − x_APC` a pixel of the grid may be seen over, lowest first, with a
+    /// margin: `(−half_aperture_m, half_aperture_m)` at broadside.
+    pub(crate) leads_m: (f64, f64),
     /// `4π f0 / c`, rad per metre of one-way range.
     pub(crate) carrier_rad_per_m: f64,
     /// Sample rate of the upsampled pulses, `U fs`.
@@ -493,6 +498,8 @@ impl<'a> Projector<'a> {
             grid: *grid,
             altitude_m: scene.platform.altitude_m,
             u_per_sin: la / lambda,
+            u_centre: la / lambda * scene.radar.squint_sin(),
+            leads_m: (0.0, 0.0),
             carrier_rad_per_m: 4.0 * PI * scene.radar.carrier_hz / C_MPS,
             upsampled_rate_hz: spectrum.grid.sample_rate_hz * UPSAMPLE as f64,
             fast_time_start_s: spectrum.grid.fast_time_start_s,
@@ -512,7 +519,62 @@ impl<'a> Projector<'a> {
             dem: &scene.processing.dem,
         };
         projector.weights = projector.weight_table(WEIGHT_TABLE);
+        projector.leads_m = if scene.radar.squint_deg == 0.0 {
+            (-projector.half_aperture_m, projector.half_aperture_m)
+        } else {
+            // The squinted lobe at the grid's nearest and farthest ranges, with the same
+            // 2 % and 20 m of margin for an estimated track off the nominal one.
+            let r_near = grid.range_origin_m - 50.0;
+            let r_far = grid.range_origin_m + grid.n_rg as f64 * grid.range_spacing_m + 50.0;
+            let (a, b) = (
+                scene.aperture_leads_m(r_near),
+                scene.aperture_leads_m(r_far),
+            );
+            let (lo, hi) = (a.0.min(b.0), a.1.max(b.1));
+            (lo - 0.02 * lo.abs() - 20.0, hi + 0.02 * hi.abs() + 20.0)
+        };
+        // Only a symmetric bound is used outside this module (FFBP's footprint, the
+        // reference's first test): the widest lead.
+        projector.half_aperture_m = projector.leads_m.0.abs().max(projector.leads_m.1);
         projector
+    }
+
+    /// Which pulses see which pixels, and what weight (MODEL.md §3, echo.rs "Squint"): the
+    /// beam coordinate `u = (La/λ)(dx/R) − u_centre` of a pixel at lead `dx = x_pixel −
+    /// x_APC` and range `R`, the pulse counting where `|u| ≤ 1`, weighted by
+    /// [`Self::weight`]. At broadside the expression is the broadside one bit for bit.
+    #[inline]
+    pub(crate) fn beam_u(&self, dx_m: f64, range_m: f64) -> f64 {
+        self.u_per_sin * dx_m / range_m - self.u_centre
+    }
+
+    /// Whether a pulse may see a pixel whose lead lies in `[lo, hi]` (the cheap test on the
+    /// leads alone, [`Self::leads_m`]).
+    #[inline]
+    pub(crate) fn leads_meet(&self, lo: f64, hi: f64) -> bool {
+        lo <= self.leads_m.1 && hi >= self.leads_m.0
+    }
+
+    /// Whether the main lobe may reach a pixel whose lead lies in `[lo, hi]` and whose range
+    /// lies in `rc ± slack_m`: `|u| ≤ 1` for some of them. At broadside the test of before
+    /// squint, `(La/λ) min|dx| ≤ rc + slack`.
+    #[inline]
+    pub(crate) fn lobe_may_reach(&self, lo: f64, hi: f64, rc: f64, slack_m: f64) -> bool {
+        if self.u_centre == 0.0 {
+            let min_dx = if lo > 0.0 {
+                lo
+            } else if hi < 0.0 {
+                -hi
+            } else {
+                0.0
+            };
+            return self.u_per_sin * min_dx <= rc + slack_m;
+        }
+        let (r_lo, r_hi) = ((rc - slack_m).max(1.0), rc + slack_m);
+        let sin_lo = (lo / r_lo).min(lo / r_hi);
+        let sin_hi = (hi / r_lo).max(hi / r_hi);
+        self.u_per_sin * sin_lo - self.u_centre <= 1.0
+            && self.u_per_sin * sin_hi - self.u_centre >= -1.0
     }
 
     /// `W_a(u/2) cos^{3/2} φ` at `n` points `u = −1 + 2 i / (n − 1)` (module doc, "Weights").
@@ -521,7 +583,7 @@ impl<'a> Projector<'a> {
         (0..n)
             .map(|i| {
                 let u = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
-                let sin_phi = u * sin_per_u;
+                let sin_phi = (u + self.u_centre) * sin_per_u;
                 let cos2 = (1.0 - sin_phi * sin_phi).max(0.0);
                 // W_a at f/B_a = (2 v sin φ / λ) / (4 v / La) = u / 2; the window is zero
                 // beyond ±½, so the band edge u = ±1 keeps its edge value.
@@ -579,7 +641,7 @@ impl<'a> Projector<'a> {
         // Pulses that may see some pixel of the region.
         let sees = |p: &usize| {
             let x = self.track_m[*p][0];
-            x >= x0 - self.half_aperture_m && x <= x1 + self.half_aperture_m
+            x >= x0 - self.leads_m.1 && x <= x1 - self.leads_m.0
         };
         let n_az = self.spectrum.grid.n_az;
         let p0 = (0..n_az).find(sees)?;

@@ -64,7 +64,7 @@ fn sum_with(
                         };
                         let (dy, dz) = (y - apc[1], apc[2] - z);
                         let r = (dx * dx + dy * dy + dz * dz).sqrt();
-                        let u = projector.u_per_sin * dx / r;
+                        let u = projector.beam_u(dx, r);
                         if u.abs() > 1.0 {
                             continue;
                         }

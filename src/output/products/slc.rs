@@ -209,6 +209,7 @@ pub fn read_slc_json(path: &Path) -> Result<SlcMeta, ProductError> {
                 .unwrap_or(QualityRules::default().pslr_below_theory_db),
         },
         keep_chip: true,
+        deskew: None,
     };
     let rules = &quality.rules;
     if !(rules.irw_tolerance > 0.0 && rules.mainlobe_tolerance > 0.0) {

@@ -386,6 +386,7 @@ fn read_grid(
             search_range_m: DEFAULT_SEARCH_RANGE_M,
             rules: QualityRules::default(),
             keep_chip: true,
+            deskew: None,
         },
         strategy,
         scene: None,

@@ -49,6 +49,14 @@ fn num_short(v: f64) -> String {
 /// inside f64. Beyond it a value is a typo, and it would overflow a later stage into NaN.
 pub const MAX_MAGNITUDE: f64 = 1e15;
 
+/// The largest `|radar.squint_deg|`: the squinted focusers are checked at 10° and on the
+/// stress scene (docs/focusers.md); beyond about 30° the RDA's SRC at the centroid fails
+/// (MODEL.md §7) and the range walk exceeds most swaths.
+pub const MAX_SQUINT_DEG: f64 = 30.0;
+
+/// The largest along-track direction cosine the main lobe may reach, `|sin θ_sq| + λ/La`.
+const MAX_LOBE_SIN: f64 = 0.95;
+
 fn finite(key: &str, v: f64) -> Result<f64, SceneError> {
     if !v.is_finite() {
         return Err(SceneError::new(
@@ -143,6 +151,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         prf_hz: positive("radar.prf_hz", r.prf_hz)?,
         antenna_length_m: positive("radar.antenna_length_m", r.antenna_length_m)?,
         allow_azimuth_aliasing: r.allow_azimuth_aliasing.unwrap_or(false),
+        squint_deg: finite("radar.squint_deg", r.squint_deg.unwrap_or(0.0))?,
     };
     let p = &raw.platform;
     let platform = Platform {
@@ -196,6 +205,31 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
                 "{} m is not longer than the wavelength {:.4} m: the beam model needs La > λ",
                 radar.antenna_length_m,
                 radar.wavelength_m()
+            ),
+        ));
+    }
+    if radar.squint_deg.abs() > MAX_SQUINT_DEG {
+        return Err(SceneError::new(
+            "radar.squint_deg",
+            format!(
+                "is {}: beyond ±{MAX_SQUINT_DEG}°, where the focusers' squinted forms are \
+                 checked (docs/focusers.md); give a squint within ±{MAX_SQUINT_DEG}°",
+                num(radar.squint_deg)
+            ),
+        ));
+    }
+    // The main lobe spans along-track direction cosines sin θ_sq ± λ/La (echo.rs): it must
+    // stay short of grazing for the ranges and apertures to be finite.
+    let lobe_edge = radar.squint_sin().abs() + radar.wavelength_m() / radar.antenna_length_m;
+    if lobe_edge > MAX_LOBE_SIN {
+        return Err(SceneError::new(
+            "radar.squint_deg",
+            format!(
+                "is {}: with the beam width λ/La = {:.3} the main lobe reaches a direction \
+                 cosine of {lobe_edge:.3} along track, beyond {MAX_LOBE_SIN}: lower the squint \
+                 or lengthen radar.antenna_length_m",
+                num(radar.squint_deg),
+                radar.wavelength_m() / radar.antenna_length_m
             ),
         ));
     }
@@ -460,6 +494,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         nav.is_some(),
         inertial_imu,
         &processing,
+        radar.squint_deg,
         "strategies",
     )?;
     let strategies = with_focusers(strategies, &processing.focusers);
@@ -588,26 +623,33 @@ fn validate_targets(scene: &Scene, raw: &[RawTarget]) -> Result<Vec<Target>, Sce
                 ),
             ));
         }
-        let half = scene.half_aperture_m(r);
-        if x - half < 0.0 || x + half > track_end_m {
+        // The pulses that see it: APC at x − lead for the leads of the main lobe (broadside:
+        // x ± X). With a squint its image (zero-Doppler position x) must lie in the flight
+        // too.
+        let (lead_lo, lead_hi) = scene.aperture_leads_m(r);
+        let (apc_lo, apc_hi) = (x - lead_hi, x - lead_lo);
+        if apc_lo < 0.0 || apc_hi > track_end_m || x < 0.0 || x > track_end_m {
+            let aperture = if scene.radar.squint_deg == 0.0 {
+                format!("x ± {:.1} m", lead_hi)
+            } else {
+                format!(
+                    "[{apc_lo:.1}, {apc_hi:.1}] m (squint {}°), its image at x",
+                    num(scene.radar.squint_deg)
+                )
+            };
+            let (lo, hi) = (lead_hi.max(0.0), (track_end_m + lead_lo).min(track_end_m));
             return Err(SceneError::new(
                 format!("{key}.position_m"),
                 format!(
                     "target '{name}' at x = {x:.1} m is not fully illuminated: its main-lobe \
-                     aperture spans x ± {half:.1} m, but the flight covers [0, {track_end_m:.1}] \
-                     m; move it to x in [{half:.1}, {:.1}] or lengthen platform.duration_s",
-                    track_end_m - half
+                     aperture spans {aperture}, but the flight covers [0, {track_end_m:.1}] \
+                     m; move it to x in [{lo:.1}, {hi:.1}] or lengthen platform.duration_s"
                 ),
             ));
         }
-        // The echo's slant ranges: at least `r − D` (closest approach, less the motion bound)
-        // and at most `sqrt(r² + X²) + D` at the main lobe's edge, `X` its half span. The
-        // near end stays inside `near − D − G` since `r ≥ near`; the far end must stay inside
-        // `far + D + G`, the guaranteed window (not the FFT-rounded grid, whose slack varies).
-        // The motion bound cancels: the window grew by it. What remains is that the range
-        // migration `sqrt(r² + X²) − r` must fit between the target and `far + G`.
         let bound_m = scene.motion_bound_m();
         let guard_m = scene.raw_guard_m();
+        let half = lead_lo.abs().max(lead_hi.abs());
         let migration_m = (r * r + half * half).sqrt() - r;
         let reach_m = r + migration_m + bound_m;
         let (_, window_far_m) = scene.recorded_range_m();

@@ -17,12 +17,22 @@ pub fn validate_strategies(
     has_nav: bool,
     inertial_imu: bool,
     processing: &Processing,
+    squint_deg: f64,
     key: &str,
 ) -> Result<(), SceneError> {
     if list.is_empty() {
         return Err(SceneError::new(
             key,
             "is empty: name at least one strategy, e.g. truth",
+        ));
+    }
+    if squint_deg != 0.0 && processing.moco == MocoOrder::Sata {
+        return Err(SceneError::new(
+            "radar.squint_deg",
+            format!(
+                "is {squint_deg}, but processing.moco = \"sata\" splits the Doppler band about \
+                 zero: set radar.squint_deg = 0 or use processing.moco = \"second\""
+            ),
         ));
     }
     for (i, s) in list.iter().enumerate() {
@@ -57,6 +67,30 @@ pub fn validate_strategies(
                      set it to 0"
                 ),
             ));
+        }
+        // Squint (`radar.squint_deg`) is handled by the RDA, CSA, ω-K and exact backprojection
+        // (docs/focusers.md). FFBP's subimage interpolation and the autofocus methods' Doppler
+        // subapertures are still centred on zero Doppler: refused rather than wrong.
+        if squint_deg != 0.0 {
+            let ffbp = matches!(spec.focuser, Focuser::Ffbp)
+                || processing
+                    .focusers
+                    .iter()
+                    .any(|f| matches!(f, Focuser::Ffbp));
+            if ffbp || spec.autofocus != Autofocus::None {
+                return Err(SceneError::new(
+                    "radar.squint_deg",
+                    format!(
+                        "is {squint_deg}, but strategy '{s}' uses {}, which assumes zero \
+                         Doppler centroid: set radar.squint_deg = 0 or drop that strategy",
+                        if ffbp {
+                            "fast factorised backprojection"
+                        } else {
+                            "autofocus"
+                        }
+                    ),
+                ));
+            }
         }
         // Compared as parsed, so that spellings of one strategy (`truth`, `Truth`,
         // `truth/rda`) do not run it twice.
