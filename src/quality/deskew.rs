@@ -15,9 +15,10 @@
 //! [`crate::focus::unwrapped_dopplers_hz`]), the range samples are multiplied by
 //! `exp(−j4π (r − r_c) f0 (D(f_η) − D(f_dc)) / c)`, `r_c` the peak's range, which removes the
 //! shear and leaves every Doppler bin's range spectrum at the centroid's. The cuts are then
-//! the principal ones, and the window theory of MODEL.md §8 applies to them, but for the
-//! range band `B / D(f_dc)` that the exact mapping gives (docs/focusers.md): the range IRW is
-//! `D(f_dc)` (0.985 at 10°) times the broadside one.
+//! the principal ones, and the window theory of MODEL.md §8 applies to them, with the range
+//! band `B / D(f_dc) = B / cos θ_sq` that the exact mapping gives (docs/focusers.md): the
+//! range IRW is `cos θ_sq` (0.985 at 10°) times the broadside one, and
+//! `quality::theory::ResponseModel::of` takes that band.
 //!
 //! `r_c` is the peak's range from a first upsampling of the skewed chip (the peak of the
 //! sheared response is the target's); the chip is deskewed about it and upsampled again. The

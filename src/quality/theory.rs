@@ -117,7 +117,9 @@ pub struct ResponseModel {
 impl ResponseModel {
     pub fn of(scene: &Scene) -> Self {
         Self {
-            bandwidth_hz: scene.radar.bandwidth_hz,
+            // A squinted image's zero-Doppler range band is `B / cos θ_sq` (the exact mapping
+            // stretches it, docs/focusers.md "Squint"; 1.0 and so `B` at broadside).
+            bandwidth_hz: scene.radar.bandwidth_hz / scene.radar.squint_cos(),
             azimuth_band_hz: scene.azimuth_band_hz(),
             speed_mps: scene.platform.speed_mps,
             antenna_length_m: Some(scene.radar.antenna_length_m),

@@ -59,6 +59,11 @@ pub const BUILTIN_SCENES: &[(&str, &str, &str)] = &[
         include_str!("../../scenes/terrain.toml"),
     ),
     (
+        "stress",
+        "C band, 0.5 m antenna, 15 deg squint: where the RDA and CSA fall short and w-K does not",
+        include_str!("../../scenes/stress.toml"),
+    ),
+    (
         "bench",
         "4096 pulses x 4096 range samples, for timing by hand",
         include_str!("../../scenes/bench.toml"),

@@ -42,6 +42,14 @@ impl Radar {
             self.squint_deg.to_radians().sin()
         }
     }
+    /// `cos θ_sq = D(f_dc)`, the migration factor at the centroid. Exactly 1 at broadside.
+    pub fn squint_cos(&self) -> f64 {
+        if self.squint_deg == 0.0 {
+            1.0
+        } else {
+            self.squint_deg.to_radians().cos()
+        }
+    }
     /// `tan θ_sq`: the beam centre's along-track lead over the zero-Doppler point, per metre
     /// of closest-approach range (`x_T − x_APC = R0 tan θ_sq`). Exactly 0 at broadside.
     pub fn squint_tan(&self) -> f64 {
