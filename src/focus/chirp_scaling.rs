@@ -33,7 +33,13 @@
 //! broadside geometry each is a small fraction of a radian; the stress scene shows where they
 //! are not (docs/focusers.md).
 //!
-//! Assumptions: broadside geometry (zero Doppler centroid), the stop-and-go model, the raw
+//! **Squint**: the Doppler bins are unwrapped about the centroid (`focus` module doc), and
+//! every step above holds at the absolute Doppler. `D_ref = 1` is kept under squint: the
+//! targets are registered at their zero-Doppler ranges, as by the other focusers (C&W's
+//! `D_ref = D(f_dc)` would register them at `R0 / D_ref`); the scaled band is then `B / D`,
+//! the zero-Doppler band of the exact mapping.
+//!
+//! Assumptions: the Doppler band within the PRF about the centroid, the stop-and-go model, the raw
 //! record holding every target's chirp (it was sized for the raw echoes, which have the same
 //! extent).
 

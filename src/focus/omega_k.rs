@@ -35,7 +35,7 @@
 //! (`focus::unwrapped_dopplers_hz`), so every expression above holds at the absolute `f_η`.
 //! The Stolt-mapped band of a row is then centred near `f0 (D − 1)` (−146 MHz at 10°, X
 //! band), beyond `fs/2`: each row's output frequencies are taken as `f_τ' = f0 (D − 1) + g`,
-//! `g` the FFT bins ([`OmegaK::stolt_shift_hz`]), and step 3's placement acts on `g` alone.
+//! `g` the FFT bins (`OmegaK::stolt_shift_hz`), and step 3's placement acts on `g` alone.
 //! After the range IFFT over `g`, a target at `R0` carries `exp(−j4π (r − R_ref)(f0 + f0 (D
 //! − 1)) / c)` at its own bin on a baseband envelope; pass 3's phase turns that into the RDA's
 //! `exp(−j4π r f0 D / c)` as before (`α = 4π (f0 + shift − f0 D) / c`, zero to rounding, and

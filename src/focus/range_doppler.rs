@@ -62,8 +62,15 @@
 //! step and add a phase in pass 3, and keep every MoCo step, the matched filter and the grid.
 //! The RDA's own path is untouched by them.
 //!
-//! Assumptions: broadside geometry (zero Doppler centroid), Doppler band within the PRF, the
-//! stop-and-go model, SRC range-invariant (its QPE is about 0.02 rad at 150 MHz broadside).
+//! **Squint** (`radar.squint_deg`, docs/focusers.md): the azimuth FFT's bins are unwrapped
+//! about the Doppler centroid ([`super::unwrapped_dopplers_hz`]); SRC, both RCMC steps and the
+//! matched filter are evaluated at the absolute Doppler, and the processed band, the window
+//! and the injected QPE are centred on the centroid. Targets stay at their zero-Doppler
+//! positions.
+//!
+//! Assumptions: Doppler band within the PRF about the centroid, the stop-and-go model, SRC
+//! range-invariant (its QPE is about 0.02 rad at 150 MHz broadside; at 10° squint SRC is
+//! about 4 rad, and its range variation across a 400 m swath about 0.08 rad).
 
 use super::frequency_domain::{RecurrentPhase, RecurrentState, RowScratch, Shared, Variant};
 use super::range_compression::RangeSpectrum;

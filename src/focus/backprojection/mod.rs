@@ -55,6 +55,10 @@
 //! `cos^{−3/2} φ` relative to the RDA's; the factor `cos^{3/2} φ` removes it (`1 − 10⁻³` at
 //! the band edge: it matters only for exact agreement).
 //!
+//! **Squint** (`radar.squint_deg`): `u = (La/λ)(sin φ − sin θ_sq)` about the squinted beam
+//! centre and `W_a(u/2)` centred on the centroid; which pulses see which pixels, and with
+//! what weight, is decided in one place (`Projector::beam_u` and its neighbours).
+//!
 //! **Scale.** The sum over pulses is `PRF` times a slow-time integral; the RDA's azimuth
 //! compression gives, by stationary phase, `sqrt(K_a)` times the same integral, `K_a = 2 v² /
 //! (λ r)` the azimuth FM rate at range `r`. Hence `S(r_j) = sqrt(K_a(r_j)) / PRF`, with `v` the
