@@ -10,7 +10,6 @@
 //! prints every measured value.
 
 use sarmoco::pipeline::{self, RunResult, Silent};
-use sarmoco::quality::TargetStatus;
 use sarmoco::scene;
 
 mod support {
@@ -18,7 +17,7 @@ mod support {
     pub mod runs;
 }
 use support::residual::predicted_azimuth_cut;
-use support::runs::{run, targets, wrap_deg};
+use support::runs::{focused_deviations, run, targets, wrap_deg};
 
 /// Sidelobes below this are at the focusers' error floors, not the window's (see the module
 /// doc).
@@ -30,16 +29,8 @@ fn assert_at_theory_and_bp(label: &str, r: &RunResult, strategy: &str) {
     let bp = targets(r, "truth/bp");
     for (q, b) in targets(r, strategy).iter().zip(&bp) {
         let n = &q.name;
-        assert_eq!(
-            q.status,
-            TargetStatus::Ok,
-            "{label} {strategy} {n}: {:?}",
-            q.reason
-        );
-        let irw_rg = q.irw_range_m.unwrap() / th.irw_range_m - 1.0;
-        let irw_az = q.irw_azimuth_m.unwrap() / th.irw_azimuth_m - 1.0;
-        let pslr_rg = q.pslr_range_db.unwrap() - th.pslr_range_db;
-        let pslr_az = q.pslr_azimuth_db.unwrap() - th.pslr_azimuth_db;
+        let ([irw_rg, irw_az], [pslr_rg, pslr_az]) =
+            focused_deviations(&format!("{label} {strategy} {n}"), q, th);
         let bp_pslr_rg = q.pslr_range_db.unwrap() - b.pslr_range_db.unwrap();
         let bp_pslr_az = q.pslr_azimuth_db.unwrap() - b.pslr_azimuth_db.unwrap();
         let phase = wrap_deg(q.peak_phase_rad.unwrap() - b.peak_phase_rad.unwrap());

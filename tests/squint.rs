@@ -9,13 +9,12 @@
 //! Each test prints every measured value.
 
 use sarmoco::pipeline::RunResult;
-use sarmoco::quality::TargetStatus;
 use sarmoco::scene::{self, Scene};
 
 mod support {
     pub mod runs;
 }
-use support::runs::{run, targets, wrap_deg};
+use support::runs::{focused_deviations, run, targets, wrap_deg};
 
 /// The `ideal` scene's radar, platform and swath at `squint_deg`, with its three targets at
 /// the same slant ranges, moved along track so that the squinted main lobe sees each of them
@@ -33,23 +32,15 @@ pub fn squinted_ideal(squint_deg: f64, extra: &[&str]) -> Scene {
     scene::load("ideal", &set).expect("the squinted ideal scene validates")
 }
 
-/// Every target of `strategy` at theory (IRW `irw_bound`, PSLR `pslr_bound_db`) and on
+/// Every target of `strategy` at theory (IRW within 3 %, PSLR within 0.5 dB) and on
 /// `truth/bp`'s peak (phase within 5°, position within a tenth of a resolution cell).
 fn assert_at_theory_and_on_bp(label: &str, r: &RunResult, strategy: &str) {
     let th = &r.theory;
     let bp = targets(r, "truth/bp");
     for (q, b) in targets(r, strategy).iter().zip(&bp) {
         let n = &q.name;
-        assert_eq!(
-            q.status,
-            TargetStatus::Ok,
-            "{label} {strategy} {n}: {:?}",
-            q.reason
-        );
-        let irw_rg = q.irw_range_m.unwrap() / th.irw_range_m - 1.0;
-        let irw_az = q.irw_azimuth_m.unwrap() / th.irw_azimuth_m - 1.0;
-        let pslr_rg = q.pslr_range_db.unwrap() - th.pslr_range_db;
-        let pslr_az = q.pslr_azimuth_db.unwrap() - th.pslr_azimuth_db;
+        let ([irw_rg, irw_az], [pslr_rg, pslr_az]) =
+            focused_deviations(&format!("{label} {strategy} {n}"), q, th);
         let phase = wrap_deg(q.peak_phase_rad.unwrap() - b.peak_phase_rad.unwrap());
         let d_az = q.peak_offset_azimuth_m.unwrap() - b.peak_offset_azimuth_m.unwrap();
         let d_rg = q.peak_offset_range_m.unwrap() - b.peak_offset_range_m.unwrap();

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use sarmoco::pipeline::{self, RunResult, Silent};
-use sarmoco::quality::TargetQuality;
+use sarmoco::quality::{TargetQuality, TargetStatus, Theory};
 use sarmoco::scene::Scene;
 use std::f64::consts::PI;
 
@@ -28,4 +28,20 @@ pub fn targets<'a>(r: &'a RunResult, name: &str) -> Vec<&'a TargetQuality> {
 /// A phase difference wrapped to `(−180°, 180°]`.
 pub fn wrap_deg(rad: f64) -> f64 {
     ((rad + PI).rem_euclid(2.0 * PI) - PI).to_degrees()
+}
+
+/// Asserts that `q` focused (`label` names it in the failure) and returns its deviations
+/// from theory: `[range IRW, azimuth IRW]` as fractions, `[range PSLR, azimuth PSLR]` in dB.
+pub fn focused_deviations(label: &str, q: &TargetQuality, th: &Theory) -> ([f64; 2], [f64; 2]) {
+    assert_eq!(q.status, TargetStatus::Ok, "{label}: {:?}", q.reason);
+    (
+        [
+            q.irw_range_m.unwrap() / th.irw_range_m - 1.0,
+            q.irw_azimuth_m.unwrap() / th.irw_azimuth_m - 1.0,
+        ],
+        [
+            q.pslr_range_db.unwrap() - th.pslr_range_db,
+            q.pslr_azimuth_db.unwrap() - th.pslr_azimuth_db,
+        ],
+    )
 }
