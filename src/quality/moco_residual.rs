@@ -91,7 +91,8 @@ pub fn residual_phase(
         .filter_map(|k| {
             let nominal = geometry.nominal_m(k);
             let sin_phi = (x_t - nominal[0]) / dist(&nominal, &target.position_m);
-            let u = u_per_sin * sin_phi;
+            // Off the (squinted) beam centre, as the echo's pattern (echo.rs, "Squint").
+            let u = u_per_sin * (sin_phi - scene.radar.squint_sin());
             if u.abs() > 1.0 {
                 return None;
             }
