@@ -112,6 +112,7 @@ use rustfft::FftPlanner;
 use std::f64::consts::PI;
 use std::ops::Range;
 
+mod beam;
 pub mod fast;
 pub mod ffbp;
 pub mod reference;
@@ -541,44 +542,6 @@ impl<'a> Projector<'a> {
         // reference's first test): the widest lead.
         projector.half_aperture_m = projector.leads_m.0.abs().max(projector.leads_m.1);
         projector
-    }
-
-    /// Which pulses see which pixels, and what weight (MODEL.md §3, echo.rs "Squint"): the
-    /// beam coordinate `u = (La/λ)(dx/R) − u_centre` of a pixel at lead `dx = x_pixel −
-    /// x_APC` and range `R`, the pulse counting where `|u| ≤ 1`, weighted by
-    /// [`Self::weight`]. At broadside the expression is the broadside one bit for bit.
-    #[inline]
-    pub(crate) fn beam_u(&self, dx_m: f64, range_m: f64) -> f64 {
-        self.u_per_sin * dx_m / range_m - self.u_centre
-    }
-
-    /// Whether a pulse may see a pixel whose lead lies in `[lo, hi]` (the cheap test on the
-    /// leads alone, [`Self::leads_m`]).
-    #[inline]
-    pub(crate) fn leads_meet(&self, lo: f64, hi: f64) -> bool {
-        lo <= self.leads_m.1 && hi >= self.leads_m.0
-    }
-
-    /// Whether the main lobe may reach a pixel whose lead lies in `[lo, hi]` and whose range
-    /// lies in `rc ± slack_m`: `|u| ≤ 1` for some of them. At broadside the test of before
-    /// squint, `(La/λ) min|dx| ≤ rc + slack`.
-    #[inline]
-    pub(crate) fn lobe_may_reach(&self, lo: f64, hi: f64, rc: f64, slack_m: f64) -> bool {
-        if self.u_centre == 0.0 {
-            let min_dx = if lo > 0.0 {
-                lo
-            } else if hi < 0.0 {
-                -hi
-            } else {
-                0.0
-            };
-            return self.u_per_sin * min_dx <= rc + slack_m;
-        }
-        let (r_lo, r_hi) = ((rc - slack_m).max(1.0), rc + slack_m);
-        let sin_lo = (lo / r_lo).min(lo / r_hi);
-        let sin_hi = (hi / r_lo).max(hi / r_hi);
-        self.u_per_sin * sin_lo - self.u_centre <= 1.0
-            && self.u_per_sin * sin_hi - self.u_centre >= -1.0
     }
 
     /// `W_a(u/2) cos^{3/2} φ` at `n` points `u = −1 + 2 i / (n − 1)` (module doc, "Weights").

@@ -49,14 +49,6 @@ fn num_short(v: f64) -> String {
 /// inside f64. Beyond it a value is a typo, and it would overflow a later stage into NaN.
 pub const MAX_MAGNITUDE: f64 = 1e15;
 
-/// The largest `|radar.squint_deg|`: the squinted focusers are checked at 10° and on the
-/// stress scene (docs/focusers.md); beyond about 30° the RDA's SRC at the centroid fails
-/// (MODEL.md §7) and the range walk exceeds most swaths.
-pub const MAX_SQUINT_DEG: f64 = 30.0;
-
-/// The largest along-track direction cosine the main lobe may reach, `|sin θ_sq| + λ/La`.
-const MAX_LOBE_SIN: f64 = 0.95;
-
 fn finite(key: &str, v: f64) -> Result<f64, SceneError> {
     if !v.is_finite() {
         return Err(SceneError::new(
@@ -125,9 +117,11 @@ fn int_in(key: &str, v: i64, lo: i64, hi: i64) -> Result<usize, SceneError> {
 }
 
 mod names;
+mod squint;
 mod strategies;
 use names::amplitude;
 pub use names::{MAX_AMPLITUDE, check_name};
+pub use squint::MAX_SQUINT_DEG;
 use strategies::parse_focusers;
 pub use strategies::{validate_strategies, with_focuser, with_focusers};
 
@@ -208,31 +202,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
             ),
         ));
     }
-    if radar.squint_deg.abs() > MAX_SQUINT_DEG {
-        return Err(SceneError::new(
-            "radar.squint_deg",
-            format!(
-                "is {}: beyond ±{MAX_SQUINT_DEG}°, where the focusers' squinted forms are \
-                 checked (docs/focusers.md); give a squint within ±{MAX_SQUINT_DEG}°",
-                num(radar.squint_deg)
-            ),
-        ));
-    }
-    // The main lobe spans along-track direction cosines sin θ_sq ± λ/La (echo.rs): it must
-    // stay short of grazing for the ranges and apertures to be finite.
-    let lobe_edge = radar.squint_sin().abs() + radar.wavelength_m() / radar.antenna_length_m;
-    if lobe_edge > MAX_LOBE_SIN {
-        return Err(SceneError::new(
-            "radar.squint_deg",
-            format!(
-                "is {}: with the beam width λ/La = {:.3} the main lobe reaches a direction \
-                 cosine of {lobe_edge:.3} along track, beyond {MAX_LOBE_SIN}: lower the squint \
-                 or lengthen radar.antenna_length_m",
-                num(radar.squint_deg),
-                radar.wavelength_m() / radar.antenna_length_m
-            ),
-        ));
-    }
+    squint::check(&radar)?;
     let doppler_extent_hz = 4.0 * platform.speed_mps / radar.antenna_length_m;
     if radar.prf_hz < doppler_extent_hz && !radar.allow_azimuth_aliasing {
         return Err(SceneError::new(
