@@ -92,6 +92,7 @@ fn run(args: RunArgs) -> Result<(), Failure> {
             list,
             scene.nav.is_some(),
             &scene.processing,
+            scene.radar.squint_deg,
             "--strategies",
         )?;
         scene.strategies = scene::validate::with_focusers(list.clone(), &scene.processing.focusers);

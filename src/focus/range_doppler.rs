@@ -62,8 +62,15 @@
 //! step and add a phase in pass 3, and keep every MoCo step, the matched filter and the grid.
 //! The RDA's own path is untouched by them.
 //!
-//! Assumptions: broadside geometry (zero Doppler centroid), Doppler band within the PRF, the
-//! stop-and-go model, SRC range-invariant (its QPE is about 0.02 rad at 150 MHz broadside).
+//! **Squint** (`radar.squint_deg`, docs/focusers.md): the azimuth FFT's bins are unwrapped
+//! about the Doppler centroid ([`super::unwrapped_dopplers_hz`]); SRC, both RCMC steps and the
+//! matched filter are evaluated at the absolute Doppler, and the processed band, the window
+//! and the injected QPE are centred on the centroid. Targets stay at their zero-Doppler
+//! positions.
+//!
+//! Assumptions: Doppler band within the PRF about the centroid, the stop-and-go model, SRC
+//! range-invariant (its QPE is about 0.02 rad at 150 MHz broadside; at 10° squint SRC is
+//! about 4 rad, and its range variation across a 400 m swath about 0.08 rad).
 
 use super::frequency_domain::{RecurrentPhase, RecurrentState, RowScratch, Shared, Variant};
 use super::range_compression::RangeSpectrum;
@@ -245,7 +252,11 @@ fn focus_core(
             .get_inplace_scratch_len()
             .max(rg.forward.get_inplace_scratch_len()),
     };
-    let dopplers: Vec<f64> = (0..n_az).map(|b| bin_frequency_hz(b, n_az, prf)).collect();
+    // Absolute Doppler per bin, unwrapped about the centroid (squint; `focus` module doc):
+    // every step below is written at the absolute Doppler, and the band, window and QPE are
+    // centred on the centroid.
+    let centroid_hz = super::doppler_centroid_hz(scene);
+    let dopplers = super::unwrapped_dopplers_hz(n_az, prf, centroid_hz);
     let d_of: Vec<Option<f64>> = dopplers
         .iter()
         .map(|&f| migration_factor(f, lambda, v))
@@ -268,8 +279,8 @@ fn focus_core(
     let weights: Vec<f32> = dopplers
         .iter()
         .map(|&f| {
-            if f.abs() <= band_half_hz {
-                (window.weight(f / scene.azimuth_band_hz()) * scale) as f32
+            if (f - centroid_hz).abs() <= band_half_hz {
+                (window.weight((f - centroid_hz) / scene.azimuth_band_hz()) * scale) as f32
             } else {
                 0.0
             }
@@ -297,6 +308,7 @@ fn focus_core(
         reference_range_m: r_ref,
         fast_time_start_s: grid.fast_time_start_s,
         dopplers_hz: &dopplers,
+        doppler_centroid_hz: centroid_hz,
         first,
         src,
         range: &rg,
@@ -470,7 +482,7 @@ fn focus_core(
         .zip(&weights)
         .map(|(&f, &w)| {
             if qpe_rad != 0.0 && w != 0.0 {
-                FRAC_PI_4 + qpe_rad * (f / band_half_hz).powi(2)
+                FRAC_PI_4 + qpe_rad * ((f - centroid_hz) / band_half_hz).powi(2)
             } else {
                 FRAC_PI_4
             }

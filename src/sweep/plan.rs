@@ -371,6 +371,7 @@ pub fn prepare(req: &Request) -> Result<Prepared, SweepError> {
             &listed,
             sc.nav.is_some(),
             &sc.processing,
+            sc.radar.squint_deg,
             if req.strategies.is_some() {
                 "--strategies"
             } else {

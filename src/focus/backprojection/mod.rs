@@ -55,6 +55,10 @@
 //! `cos^{−3/2} φ` relative to the RDA's; the factor `cos^{3/2} φ` removes it (`1 − 10⁻³` at
 //! the band edge: it matters only for exact agreement).
 //!
+//! **Squint** (`radar.squint_deg`): `u = (La/λ)(sin φ − sin θ_sq)` about the squinted beam
+//! centre and `W_a(u/2)` centred on the centroid; which pulses see which pixels, and with
+//! what weight, is decided in one place (`Projector::beam_u` and its neighbours).
+//!
 //! **Scale.** The sum over pulses is `PRF` times a slow-time integral; the RDA's azimuth
 //! compression gives, by stationary phase, `sqrt(K_a)` times the same integral, `K_a = 2 v² /
 //! (λ r)` the azimuth FM rate at range `r`. Hence `S(r_j) = sqrt(K_a(r_j)) / PRF`, with `v` the
@@ -108,6 +112,7 @@ use rustfft::FftPlanner;
 use std::f64::consts::PI;
 use std::ops::Range;
 
+mod beam;
 pub mod fast;
 pub mod ffbp;
 pub mod reference;
@@ -438,8 +443,13 @@ pub(crate) struct Projector<'a> {
     pub(crate) track_m: &'a [[f64; 3]],
     grid: ImageGrid,
     altitude_m: f64,
-    /// `La / λ`: `u = (La / λ) sin φ`.
+    /// `La / λ`: `u = (La / λ) sin φ − u_centre`.
     pub(crate) u_per_sin: f64,
+    /// `(La / λ) sin θ_sq`: the squinted beam centre's `u` (0 at broadside).
+    pub(crate) u_centre: f64,
+    /// The leads `x_pixel − x_APC` a pixel of the grid may be seen over, lowest first, with a
+    /// margin: `(−half_aperture_m, half_aperture_m)` at broadside.
+    pub(crate) leads_m: (f64, f64),
     /// `4π f0 / c`, rad per metre of one-way range.
     pub(crate) carrier_rad_per_m: f64,
     /// Sample rate of the upsampled pulses, `U fs`.
@@ -497,6 +507,8 @@ impl<'a> Projector<'a> {
             grid: *grid,
             altitude_m: scene.platform.altitude_m,
             u_per_sin: la / lambda,
+            u_centre: la / lambda * scene.radar.squint_sin(),
+            leads_m: (0.0, 0.0),
             carrier_rad_per_m: 4.0 * PI * scene.radar.carrier_hz / C_MPS,
             upsampled_rate_hz: spectrum.grid.sample_rate_hz * UPSAMPLE as f64,
             fast_time_start_s: spectrum.grid.fast_time_start_s,
@@ -516,6 +528,23 @@ impl<'a> Projector<'a> {
             dem: &scene.processing.dem,
         };
         projector.weights = projector.weight_table(WEIGHT_TABLE);
+        projector.leads_m = if scene.radar.squint_deg == 0.0 {
+            (-projector.half_aperture_m, projector.half_aperture_m)
+        } else {
+            // The squinted lobe at the grid's nearest and farthest ranges, with the same
+            // 2 % and 20 m of margin for an estimated track off the nominal one.
+            let r_near = grid.range_origin_m - 50.0;
+            let r_far = grid.range_origin_m + grid.n_rg as f64 * grid.range_spacing_m + 50.0;
+            let (a, b) = (
+                scene.aperture_leads_m(r_near),
+                scene.aperture_leads_m(r_far),
+            );
+            let (lo, hi) = (a.0.min(b.0), a.1.max(b.1));
+            (lo - 0.02 * lo.abs() - 20.0, hi + 0.02 * hi.abs() + 20.0)
+        };
+        // Only a symmetric bound is used outside this module (FFBP's footprint, the
+        // reference's first test): the widest lead.
+        projector.half_aperture_m = projector.leads_m.0.abs().max(projector.leads_m.1);
         projector
     }
 
@@ -525,7 +554,7 @@ impl<'a> Projector<'a> {
         (0..n)
             .map(|i| {
                 let u = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
-                let sin_phi = u * sin_per_u;
+                let sin_phi = (u + self.u_centre) * sin_per_u;
                 let cos2 = (1.0 - sin_phi * sin_phi).max(0.0);
                 // W_a at f/B_a = (2 v sin φ / λ) / (4 v / La) = u / 2; the window is zero
                 // beyond ±½, so the band edge u = ±1 keeps its edge value.
@@ -583,7 +612,7 @@ impl<'a> Projector<'a> {
         // Pulses that may see some pixel of the region.
         let sees = |p: &usize| {
             let x = self.track_m[*p][0];
-            x >= x0 - self.half_aperture_m && x <= x1 + self.half_aperture_m
+            x >= x0 - self.leads_m.1 && x <= x1 - self.leads_m.0
         };
         let n_az = self.spectrum.grid.n_az;
         let p0 = (0..n_az).find(sees)?;

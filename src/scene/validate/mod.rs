@@ -117,9 +117,11 @@ fn int_in(key: &str, v: i64, lo: i64, hi: i64) -> Result<usize, SceneError> {
 }
 
 mod names;
+mod squint;
 mod strategies;
 use names::amplitude;
 pub use names::{MAX_AMPLITUDE, check_name};
+pub use squint::MAX_SQUINT_DEG;
 use strategies::parse_focusers;
 pub use strategies::{validate_strategies, with_focuser, with_focusers};
 
@@ -143,6 +145,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         prf_hz: positive("radar.prf_hz", r.prf_hz)?,
         antenna_length_m: positive("radar.antenna_length_m", r.antenna_length_m)?,
         allow_azimuth_aliasing: r.allow_azimuth_aliasing.unwrap_or(false),
+        squint_deg: finite("radar.squint_deg", r.squint_deg.unwrap_or(0.0))?,
     };
     let p = &raw.platform;
     let platform = Platform {
@@ -199,6 +202,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
             ),
         ));
     }
+    squint::check(&radar)?;
     let doppler_extent_hz = 4.0 * platform.speed_mps / radar.antenna_length_m;
     if radar.prf_hz < doppler_extent_hz && !radar.allow_azimuth_aliasing {
         return Err(SceneError::new(
@@ -450,7 +454,13 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         None if nav.is_some() => KNOWN_STRATEGIES.iter().map(|s| s.to_string()).collect(),
         None => vec!["truth".to_string()],
     };
-    validate_strategies(&strategies, nav.is_some(), &processing, "strategies")?;
+    validate_strategies(
+        &strategies,
+        nav.is_some(),
+        &processing,
+        radar.squint_deg,
+        "strategies",
+    )?;
     let strategies = with_focusers(strategies, &processing.focusers);
 
     let scene_name = raw.name.clone().unwrap_or_else(|| "scene".to_string());
@@ -577,26 +587,33 @@ fn validate_targets(scene: &Scene, raw: &[RawTarget]) -> Result<Vec<Target>, Sce
                 ),
             ));
         }
-        let half = scene.half_aperture_m(r);
-        if x - half < 0.0 || x + half > track_end_m {
+        // The pulses that see it: APC at x − lead for the leads of the main lobe (broadside:
+        // x ± X). With a squint its image (zero-Doppler position x) must lie in the flight
+        // too.
+        let (lead_lo, lead_hi) = scene.aperture_leads_m(r);
+        let (apc_lo, apc_hi) = (x - lead_hi, x - lead_lo);
+        if apc_lo < 0.0 || apc_hi > track_end_m || x < 0.0 || x > track_end_m {
+            let aperture = if scene.radar.squint_deg == 0.0 {
+                format!("x ± {:.1} m", lead_hi)
+            } else {
+                format!(
+                    "[{apc_lo:.1}, {apc_hi:.1}] m (squint {}°), its image at x",
+                    num(scene.radar.squint_deg)
+                )
+            };
+            let (lo, hi) = (lead_hi.max(0.0), (track_end_m + lead_lo).min(track_end_m));
             return Err(SceneError::new(
                 format!("{key}.position_m"),
                 format!(
                     "target '{name}' at x = {x:.1} m is not fully illuminated: its main-lobe \
-                     aperture spans x ± {half:.1} m, but the flight covers [0, {track_end_m:.1}] \
-                     m; move it to x in [{half:.1}, {:.1}] or lengthen platform.duration_s",
-                    track_end_m - half
+                     aperture spans {aperture}, but the flight covers [0, {track_end_m:.1}] \
+                     m; move it to x in [{lo:.1}, {hi:.1}] or lengthen platform.duration_s"
                 ),
             ));
         }
-        // The echo's slant ranges: at least `r − D` (closest approach, less the motion bound)
-        // and at most `sqrt(r² + X²) + D` at the main lobe's edge, `X` its half span. The
-        // near end stays inside `near − D − G` since `r ≥ near`; the far end must stay inside
-        // `far + D + G`, the guaranteed window (not the FFT-rounded grid, whose slack varies).
-        // The motion bound cancels: the window grew by it. What remains is that the range
-        // migration `sqrt(r² + X²) − r` must fit between the target and `far + G`.
         let bound_m = scene.motion_bound_m();
         let guard_m = scene.raw_guard_m();
+        let half = lead_lo.abs().max(lead_hi.abs());
         let migration_m = (r * r + half * half).sqrt() - r;
         let reach_m = r + migration_m + bound_m;
         let (_, window_far_m) = scene.recorded_range_m();

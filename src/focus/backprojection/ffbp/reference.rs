@@ -88,7 +88,7 @@ pub(crate) fn stage0_row(
                 continue;
             }
             let r = distance(apc, x, y);
-            let u = projector.u_per_sin * dxp / r;
+            let u = projector.beam_u(dxp, r);
             if u.abs() > 1.0 {
                 continue;
             }
