@@ -654,6 +654,9 @@ fn run_on_echo(
             let e = extended::score(scene, slc, &images, scatterers, pulses)
                 .map_err(PipelineError::Runtime)?;
             add_s("image_quality", t.elapsed().as_secs_f64());
+            // A count beside the echo's seconds, as `bp_pixel_pulses`: the true NUFFT echo's
+            // illuminated scatterer-pulses, so its throughput can be read from any run.
+            add_s("echo_scatterer_pulses", pulses as f64);
             Some(e)
         }
         None => None,

@@ -523,8 +523,8 @@ pub fn markdown(report: &Report) -> String {
     md.push_str(&super::autofocus_table::markdown(report));
     let _ = writeln!(md, "## Timings (s)\n");
     for (k, v) in &report.timings_s {
-        if k == "bp_pixel_pulses" {
-            // A count (pixel-pulse pairs), not seconds.
+        if k == "bp_pixel_pulses" || k == "echo_scatterer_pulses" {
+            // A count (pixel-pulse or illuminated scatterer-pulse pairs), not seconds.
             let _ = writeln!(md, "- {k}: {v:.4e} pairs");
         } else {
             let _ = writeln!(md, "- {k}: {v:.3}");
