@@ -215,7 +215,7 @@ impl Nufft1 {
     /// [`Self::spread_grid`] with AVX2 and FMA: the Horner pass on four lanes per vector,
     /// fused (so the last bits of f64 differ from the portable path's), and the complex
     /// accumulation two grid points per vector. For `5 ≤ w ≤ 8` (tolerances 1e-3 to 1e-6) the
-    /// Horner pass runs in f32, eight lanes per vector ([`Self::spread_f32_avx2`]).
+    /// Horner pass runs in f32, eight lanes per vector (`spread_f32_avx2`).
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA (`is_x86_feature_detected!`).
