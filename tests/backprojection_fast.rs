@@ -9,7 +9,7 @@
 //!   path's own rounding bound is about −64 dB per pixel-pulse at worst, see its module doc).
 //!   The difference from the focuser before issue 23 (the reference with linear
 //!   interpolation) is printed: it is that interpolator's error, not the fast path's.
-//! - `every_simd_path_gives_the_same_sums`, `the_loop_follows_an_f64_evaluation_of_the_same_sum`:
+//! - `every_simd_path_gives_the_portable_sums`, `the_loop_follows_an_f64_evaluation_of_the_same_sum`:
 //!   the fast path's per-pixel loop on one synthetic tile, on each code path and against f64.
 //! - `cubic_interpolation_on_8x_data_meets_its_error_bound`: the documented error of cubic
 //!   Lagrange on the 8× data, `(9/16)(2πν)⁴/24` at the band edge.
@@ -292,6 +292,9 @@ fn tile_case() -> (TilePixels, Pulses, Vec<Complex32>, Vec<f32>) {
                 cycles_per_m: 64.0,
                 last_tap: 396,
                 table_scale: 511.5,
+                range_series: sarmoco::focus::backprojection::fast::range_series_allowed(
+                    rc, 7.0, 64.0,
+                ),
             };
             (consts, [ax, ay, az])
         })
@@ -299,10 +302,13 @@ fn tile_case() -> (TilePixels, Pulses, Vec<Complex32>, Vec<f32>) {
     (px, consts, data, table)
 }
 
-/// Every operation of the loop is per lane and Rust forms no FMA, so every path this CPU
-/// runs gives the portable path's sums bit for bit.
+/// The AVX-512 path is the portable loop compiled wider: per lane, no FMA, so its sums are the
+/// portable path's bit for bit. The AVX2 path is written out (`fast_avx2`: FMAs, the range
+/// series): each of its pixel-pulse terms is within the loop's 6·10⁻⁴ of the f64 sum, as the
+/// portable one's is (`the_loop_follows_an_f64_evaluation_of_the_same_sum`), so over `P` pulses
+/// the two sums differ by at most `2 · 6·10⁻⁴ · P`; the lobe counts are equal.
 #[test]
-fn every_simd_path_gives_the_same_sums() {
+fn every_simd_path_gives_the_portable_sums() {
     let (px, consts, data, table) = tile_case();
     let run = |path: SimdPath| {
         let n = px.dx.len();
@@ -324,12 +330,34 @@ fn every_simd_path_gives_the_same_sums() {
             continue;
         }
         let got = run(path);
-        assert!(
-            got == want,
-            "{path:?} differs from the portable path: first differing pixel {:?}",
-            (0..want.0.len()).find(|&i| got.0[i] != want.0[i] || got.1[i] != want.1[i])
+        if path == SimdPath::Avx512 {
+            assert!(
+                got == want,
+                "{path:?} differs from the portable path: first differing pixel {:?}",
+                (0..want.0.len()).find(|&i| got.0[i] != want.0[i] || got.1[i] != want.1[i])
+            );
+            eprintln!("{path:?}: bit-identical to portable ({formed} pixel-pulses)");
+            continue;
+        }
+        assert_eq!(
+            got.2, want.2,
+            "{path:?}: lobe counts differ from the portable path"
         );
-        eprintln!("{path:?}: bit-identical to portable ({formed} pixel-pulses)");
+        let (mut worst, mut bound) = (0.0f64, 0.0f64);
+        for i in 0..want.0.len() {
+            let d = ((got.0[i] - want.0[i]) as f64).hypot((got.1[i] - want.1[i]) as f64);
+            worst = worst.max(d);
+            bound = bound.max(2.0 * 6e-4 * want.2[i] as f64);
+            assert!(
+                d <= 2.0 * 6e-4 * want.2[i] as f64,
+                "{path:?}, pixel {i}: |sum − portable| = {d:.3e} over {} pulses",
+                want.2[i]
+            );
+        }
+        eprintln!(
+            "{path:?}: worst |sum − portable| {worst:.2e} (bound {bound:.2e}, {formed} \
+             pixel-pulses)"
+        );
     }
 }
 
@@ -338,21 +366,22 @@ fn every_simd_path_gives_the_same_sums() {
 /// for the phase, 6·10⁻⁴ of a unit sample, and its RMS is printed.
 #[test]
 fn the_loop_follows_an_f64_evaluation_of_the_same_sum() {
+    for path in [SimdPath::Portable, SimdPath::Avx2, SimdPath::Avx512] {
+        if path.available() {
+            loop_against_f64(path);
+        } else {
+            eprintln!("{path:?}: not on this CPU");
+        }
+    }
+}
+
+fn loop_against_f64(path: SimdPath) {
     let (px, consts, data, table) = tile_case();
     let (mut worst, mut sum2, mut pairs) = (0.0f64, 0.0f64, 0usize);
     for (c, [ax, ay, az]) in &consts {
         let n = px.dx.len();
         let (mut re, mut im, mut count) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        accumulate_on(
-            SimdPath::best(),
-            &px,
-            c,
-            &data,
-            &table,
-            &mut re,
-            &mut im,
-            &mut count,
-        );
+        accumulate_on(path, &px, c, &data, &table, &mut re, &mut im, &mut count);
         let rc = (ax * ax + ay * ay + az * az).sqrt();
         for i in 0..n {
             let (x, y) = (ax + px.dx[i] as f64, ay + px.dy[i] as f64);
@@ -380,11 +409,14 @@ fn the_loop_follows_an_f64_evaluation_of_the_same_sum() {
     }
     let rms = (sum2 / pairs as f64).sqrt();
     eprintln!(
-        "|fast − f64| per pixel-pulse over {pairs} pairs: worst {worst:.2e} ({:.1} dB), RMS \
+        "{path:?}: |fast − f64| per pixel-pulse over {pairs} pairs: worst {worst:.2e} ({:.1} dB), RMS \
          {rms:.2e} ({:.1} dB)",
         20.0 * worst.log10(),
         20.0 * rms.log10()
     );
     assert!(pairs > 1000, "only {pairs} pairs inside the lobe");
-    assert!(worst < 6e-4, "worst error {worst:.2e}, bound 6e-4");
+    assert!(
+        worst < 6e-4,
+        "{path:?}: worst error {worst:.2e}, bound 6e-4"
+    );
 }

@@ -31,10 +31,13 @@
 //!
 //! **Vectorisation.** The per-pixel loop is plain Rust over structure-of-arrays tiles, with no
 //! branch and no bounds check, so LLVM vectorises it, gathers included. On x86-64 the same
-//! code is compiled for AVX-512 (16 f32 lanes) or AVX2+FMA (8 lanes) where the CPU has them,
-//! and runs portable elsewhere, as `numerics::phasor` does. Rust contracts no multiply-add
-//! into an FMA and every operation is per lane, so the paths give bit-identical images (test
-//! `every_simd_path_gives_the_same_sums`).
+//! code is compiled for AVX-512 (16 f32 lanes) where the CPU has it, and runs portable
+//! elsewhere, as `numerics::phasor` does; Rust contracts no multiply-add into an FMA and every
+//! operation is per lane, so those two give bit-identical sums. With AVX2 + FMA the loop is
+//! [`super::fast_avx2`]'s, written in intrinsics: each pixel's four taps by one load and a
+//! transpose instead of gathers, FMAs, two passes per tile, and `R − R_c` from a series where
+//! [`range_series_allowed`]. Its sums agree with the portable ones within the loop's error
+//! bound (test `every_simd_path_gives_the_portable_sums`).
 //!
 //! **Memory.** Per tile: seven f32 arrays of at most 256 pixels; per region: the parent's
 //! upsampled window (bounded by its row blocks), and the weight table (128 kB).
@@ -110,6 +113,18 @@ pub struct PulseConsts {
     pub last_tap: i32,
     /// `(FAST_WEIGHT_TABLE − 1) / 2`: table index per unit of `u + 1`.
     pub table_scale: f32,
+    /// Whether the AVX2 loop may form `R − R_c` from its series in `x = n / R_c²` to `x³`
+    /// instead of the exact quotient: [`range_series_allowed`]. The portable loop ignores it.
+    pub range_series: bool,
+}
+
+/// Whether the series `R − R_c = (n / 2R_c)(1 − x/4 + x²/8 − 5x³/64)`, `x = n / R_c²`, is exact
+/// enough for a tile of largest offset `half_diagonal_m` seen from `R_c = rc_m`: its truncation,
+/// `R_c · 7x⁵/256` with `|x| ≤ (2 R_c |δ| + |δ|²) / R_c²`, must stay below 10⁻⁵ rad of carrier phase
+/// (`2π · cycles_per_m` per metre), a sixtieth of the loop's f32 bound (module doc).
+pub fn range_series_allowed(rc_m: f64, half_diagonal_m: f64, cycles_per_m: f64) -> bool {
+    let x = (2.0 * rc_m * half_diagonal_m + half_diagonal_m * half_diagonal_m) / (rc_m * rc_m);
+    TAU * cycles_per_m * rc_m * 7.0 / 256.0 * x.powi(5) < 1e-5
 }
 
 /// The code path of [`accumulate_on`].
@@ -228,6 +243,12 @@ unsafe fn accumulate_avx2(
     acc_im: &mut [f32],
     count: &mut [f32],
 ) {
+    if px.dx.len() % 8 == 0 {
+        // SAFETY: the CPU has AVX2 and FMA (this function's features); `accumulate_on` checked
+        // the lengths and the last tap, and the length is a multiple of 8.
+        unsafe { super::fast_avx2::accumulate(px, consts, data, table, acc_re, acc_im, count) };
+        return;
+    }
     accumulate_portable(px, consts, data, table, acc_re, acc_im, count);
 }
 
@@ -579,6 +600,7 @@ pub(crate) fn add_pulses(
             cycles_per_m: cycles_per_m as f32,
             last_tap: window_len as i32 - 4,
             table_scale: 0.5 * (table.len() - 1) as f32,
+            range_series: range_series_allowed(rc, tile.half_diagonal_m, cycles_per_m),
         };
         let q = p - prepared.p0;
         let data = &prepared.pulses[q * window_len..(q + 1) * window_len];

@@ -114,9 +114,12 @@ use std::ops::Range;
 
 mod beam;
 pub mod fast;
+mod fast_avx2;
 pub mod ffbp;
 pub mod reference;
 pub mod terrain;
+pub mod upsample;
+pub use upsample::upsample_pulse;
 
 /// Range upsampling factor of the compressed pulses before interpolation.
 pub const UPSAMPLE: usize = 8;
@@ -129,35 +132,6 @@ pub const UPSAMPLE: usize = 8;
 const FULL_BLOCK_ROWS: usize = 4096;
 /// Entries of the azimuth weight table over `u ∈ [−1, 1]`.
 const WEIGHT_TABLE: usize = 4096;
-
-/// Upsamples one compressed pulse by `factor` from its range spectrum (`n` bins, FFT order):
-/// zeros inserted at Nyquist (the spectral minimum of baseband data), inverse FFT of length
-/// `n · factor`, scaled `1 / n` so that sample `factor · i` equals fast-time sample `i`.
-pub fn upsample_pulse(
-    spectrum_row: &[Complex32],
-    factor: usize,
-    planner: &mut FftPlanner<f32>,
-) -> Vec<Complex32> {
-    let n = spectrum_row.len();
-    let mut padded = vec![Complex32::new(0.0, 0.0); n * factor];
-    pad_spectrum(spectrum_row, &mut padded);
-    planner.plan_fft_inverse(n * factor).process(&mut padded);
-    let scale = 1.0 / n as f32;
-    padded.iter_mut().for_each(|s| *s *= scale);
-    padded
-}
-
-/// Copies an `n`-bin spectrum into the longer `padded`, the zeros at Nyquist: bins below
-/// `n/2` stay at the start, the rest (negative frequencies) go to the end.
-fn pad_spectrum(row: &[Complex32], padded: &mut [Complex32]) {
-    let (n, m) = (row.len(), padded.len());
-    let half = n / 2;
-    padded
-        .iter_mut()
-        .for_each(|s| *s = Complex32::new(0.0, 0.0));
-    padded[..half].copy_from_slice(&row[..half]);
-    padded[m - (n - half)..].copy_from_slice(&row[half..]);
-}
 
 /// Linear interpolation of `data` at fractional index `pos`; zero outside the samples.
 #[inline]
@@ -463,7 +437,7 @@ pub(crate) struct Projector<'a> {
     prf_hz: f64,
     pub(crate) wavelength_m: f64,
     window: crate::numerics::window::Window,
-    ifft: std::sync::Arc<dyn rustfft::Fft<f32>>,
+    upsampler: upsample::Upsampler,
     /// The processor's DEM (`processing.dem`), never the scene's terrain.
     dem: &'a crate::scene::topography::Dem,
 }
@@ -524,7 +498,7 @@ impl<'a> Projector<'a> {
             prf_hz: spectrum.grid.prf_hz,
             wavelength_m: lambda,
             window,
-            ifft: planner.plan_fft_inverse(spectrum.grid.n_rg * UPSAMPLE),
+            upsampler: upsample::Upsampler::new(spectrum.grid.n_rg, UPSAMPLE, planner),
             dem: &scene.processing.dem,
         };
         projector.weights = projector.weight_table(WEIGHT_TABLE);
@@ -656,21 +630,11 @@ impl<'a> Projector<'a> {
         let n_rg = self.spectrum.grid.n_rg;
         let spectra = self.spectrum.pulses(p0..p1);
         let mut pulses = vec![Complex32::new(0.0, 0.0); (p1 - p0) * window_len];
-        let scratch_len = self.ifft.get_inplace_scratch_len();
-        let scale = 1.0 / n_rg as f32;
         pulses.par_chunks_mut(window_len).enumerate().for_each_init(
-            || {
-                (
-                    vec![Complex32::new(0.0, 0.0); n_up],
-                    vec![Complex32::new(0.0, 0.0); scratch_len],
-                )
-            },
-            |(padded, scratch), (i, dst)| {
-                pad_spectrum(&spectra[i * n_rg..(i + 1) * n_rg], padded);
-                self.ifft.process_with_scratch(padded, scratch);
-                for (d, s) in dst.iter_mut().zip(&padded[s_lo..s_hi]) {
-                    *d = s * scale;
-                }
+            || self.upsampler.scratch(),
+            |work, (i, dst)| {
+                self.upsampler
+                    .window(&spectra[i * n_rg..(i + 1) * n_rg], s_lo, dst, work);
             },
         );
         let col_scale = region
