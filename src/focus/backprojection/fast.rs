@@ -243,7 +243,7 @@ unsafe fn accumulate_avx2(
     acc_im: &mut [f32],
     count: &mut [f32],
 ) {
-    if px.dx.len() % 8 == 0 {
+    if px.dx.len().is_multiple_of(8) {
         // SAFETY: the CPU has AVX2 and FMA (this function's features); `accumulate_on` checked
         // the lengths and the last tap, and the length is a multiple of 8.
         unsafe { super::fast_avx2::accumulate(px, consts, data, table, acc_re, acc_im, count) };

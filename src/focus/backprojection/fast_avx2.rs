@@ -111,7 +111,7 @@ unsafe fn accumulate_with<const SERIES: bool>(
     count: &mut [f32],
 ) {
     let n = px.dx.len();
-    debug_assert!(n % 8 == 0);
+    debug_assert!(n.is_multiple_of(8));
     let set = _mm256_set1_ps;
     let (two_ax, two_ay, two_az) = (set(2.0 * c.ax), set(2.0 * c.ay), set(2.0 * c.az));
     let (rc, rc2, inv_rc) = (set(c.rc), set(c.rc2), set(c.inv_rc));
