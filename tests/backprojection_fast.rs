@@ -295,6 +295,16 @@ fn tile_case() -> (TilePixels, Pulses, Vec<Complex32>, Vec<f32>) {
                 range_series: sarmoco::focus::backprojection::fast::range_series_allowed(
                     rc, 7.0, 64.0,
                 ),
+                // Half the pulses with the quadratic weight, half with the table.
+                weight_quadratic: if p % 2 == 0 {
+                    sarmoco::focus::backprojection::fast::weight_quadratic(
+                        &table,
+                        38.4 * ax / rc,
+                        38.4 * (2.0 + ax.abs() * 7.0 / rc) / (rc - 7.0),
+                    )
+                } else {
+                    None
+                },
             };
             (consts, [ax, ay, az])
         })
@@ -318,6 +328,13 @@ fn every_simd_path_gives_the_portable_sums() {
         }
         (re, im, count)
     };
+    assert!(
+        consts
+            .iter()
+            .step_by(2)
+            .all(|(c, _)| c.weight_quadratic.is_some()),
+        "the case's even pulses do not take the quadratic weight"
+    );
     let want = run(SimdPath::Portable);
     let formed: f32 = want.2.iter().sum();
     assert!(
@@ -419,4 +436,73 @@ fn loop_against_f64(path: SimdPath) {
         worst < 6e-4,
         "{path:?}: worst error {worst:.2e}, bound 6e-4"
     );
+}
+
+/// The quadratic weight against the table it replaces, on the windows a user may set: where it
+/// is accepted it follows the table within 1.03 · 10⁻⁵ (the acceptance bound, measured at `D/2`, and
+/// the cubic error's ratio of its largest value to that) at every node the
+/// tile's pixels may reach; it is refused where the reach makes its error larger; and it is
+/// accepted at the default scene's reach (`La/λ = 38.6`, a 4 m tile at 10 km), so the fast
+/// loop uses it there.
+#[test]
+fn the_weight_quadratic_follows_the_table_or_is_refused() {
+    use sarmoco::focus::backprojection::fast::weight_quadratic;
+    use sarmoco::numerics::window::Window;
+    let n = 1usize << 15;
+    for spec in [
+        "uniform",
+        "taylor:-35:4",
+        "taylor:-60:6",
+        "kaiser:2.5",
+        "hamming",
+        "hann",
+    ] {
+        let window = Window::parse(spec).unwrap();
+        // `W_a(u/2) cos^{3/2} φ` at broadside with La/λ = 38.6 (the default scene's).
+        let table: Vec<f32> = (0..n)
+            .map(|i| {
+                let u = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
+                let sin_phi = u / 38.6;
+                (window.weight(0.5 * u) * (1.0 - sin_phi * sin_phi).powf(0.75)) as f32
+            })
+            .collect();
+        let scale = 0.5 * (n - 1) as f64;
+        let (mut accepted, mut worst) = (0usize, 0.0f64);
+        for k in 0..200 {
+            let u_c = -0.995 + 0.00995 * k as f64;
+            let reach = 38.6 * 2.0 / 10_000.0;
+            let Some([u_e, w0, w1, w2]) = weight_quadratic(&table, u_c, reach) else {
+                continue;
+            };
+            accepted += 1;
+            let (lo, hi) = ((u_c - reach).max(-1.0), (u_c + reach).min(1.0));
+            let (i_lo, i_hi) = (((lo + 1.0) * scale) as usize, ((hi + 1.0) * scale) as usize);
+            for (i, &t) in table
+                .iter()
+                .enumerate()
+                .take(i_hi.min(n - 1) + 1)
+                .skip(i_lo)
+            {
+                let d = i as f64 / scale - 1.0 - u_e as f64;
+                let q = w0 as f64 + w1 as f64 * d + w2 as f64 * d * d;
+                worst = worst.max((q - t as f64).abs());
+            }
+        }
+        eprintln!(
+            "{spec}: quadratic accepted at {accepted} of 200 tile centres, worst {worst:.2e}"
+        );
+        assert!(
+            worst < 1.03e-5 + 1e-7,
+            "{spec}: the quadratic is {worst:.3e} off the table where it was accepted"
+        );
+        assert!(
+            accepted >= 190,
+            "{spec}: accepted at only {accepted} of 200 tile centres at the default reach"
+        );
+        // A reach of a whole lobe: no quadratic follows a window over it.
+        assert!(
+            spec == "uniform" || weight_quadratic(&table, 0.3, 0.5).is_none(),
+            "{spec}: a quadratic accepted over half the lobe"
+        );
+    }
 }

@@ -25,7 +25,9 @@
 //!   edge), taps gathered per pixel.
 //! - **Weights.** `W_a(u/2) cos^{3/2} φ` from a [`FAST_WEIGHT_TABLE`]-point table, nearest
 //!   entry (error below `|dW/du| / 32767`, under −90 dB for the windows of `numerics::window`),
-//!   zero for `|u| > 1` as in the reference.
+//!   zero for `|u| > 1` as in the reference. The AVX2 loop instead takes, per pulse and tile,
+//!   the quadratic through three table nodes about the tile's `u` where it is within 10⁻⁵ of
+//!   the table over the tile ([`weight_quadratic`]), which spares the gather.
 //! - **Sums** in f32 per pixel over the pulses (2100 terms: the rounding stays below 10⁻⁵ of
 //!   the sum), scaled by `sqrt(K_a)/PRF` in f64 at the end.
 //!
@@ -35,8 +37,8 @@
 //! elsewhere, as `numerics::phasor` does; Rust contracts no multiply-add into an FMA and every
 //! operation is per lane, so those two give bit-identical sums. With AVX2 + FMA the loop is
 //! [`super::fast_avx2`]'s, written in intrinsics: each pixel's four taps by one load and a
-//! transpose instead of gathers, FMAs, two passes per tile, and `R − R_c` from a series where
-//! [`range_series_allowed`]. Its sums agree with the portable ones within the loop's error
+//! transpose instead of gathers, FMAs, two passes per tile, the weight from a quadratic where
+//! [`weight_quadratic`] allows, and `R − R_c` from a series where [`range_series_allowed`]. Its sums agree with the portable ones within the loop's error
 //! bound (test `every_simd_path_gives_the_portable_sums`).
 //!
 //! **Memory.** Per tile: seven f32 arrays of at most 256 pixels; per region: the parent's
@@ -116,6 +118,40 @@ pub struct PulseConsts {
     /// Whether the AVX2 loop may form `R − R_c` from its series in `x = n / R_c²` to `x³`
     /// instead of the exact quotient: [`range_series_allowed`]. The portable loop ignores it.
     pub range_series: bool,
+    /// Where the AVX2 loop may take the weight from a quadratic in `u − u_expand` instead of
+    /// the table: `[u_expand, w₀, w₁, w₂]` ([`weight_quadratic`]); `None` keeps the table. The
+    /// portable loop ignores it.
+    pub weight_quadratic: Option<[f32; 4]>,
+}
+
+/// The weight over the `u` a tile covers as one quadratic, `w₀ + w₁ d + w₂ d²`, `d = u −
+/// u_expand`, if it is within `10⁻⁵` of the table there; `None` otherwise.
+///
+/// The tile's pixels lie within `D` of the tile centre's `u_c` ([`PulseConsts`]: `u = (La/λ)
+/// X/R − u_centre`, so `|u − u_c| ≤ (La/λ)(x_half + |a_x| h / R_c) / (R_c − h)` for along-track
+/// half span `x_half` and largest offset `h`). The quadratic interpolates the table at the nodes
+/// `e − H, e, e + H` nearest `u_c` (`H` nodes ≥ `D`); its error there is `W''' (d + D)d(d − D)/6`
+/// (`W'''` the weight's third derivative), at most `0.064 |W'''| D³` at `d = ±D/√3` and
+/// `0.0625 |W'''| D³` at `d = D/2`: it is measured at the node `e + H/2` and must be below 10⁻⁵
+/// (−100 dB of the weight; the loop's own bound is 6·10⁻⁴).
+/// It replaces the table's nearest entry, whose own error is `|W'| / (n − 1)`, and the gather
+/// that reads it, a quarter of the loop's time on Zen 3.
+pub fn weight_quadratic(table: &[f32], u_centre_of_tile: f64, reach_u: f64) -> Option<[f32; 4]> {
+    let n = table.len();
+    let scale = 0.5 * (n as f64 - 1.0);
+    let h = 2 * ((reach_u * scale / 2.0).ceil() as usize).max(1);
+    if !(u_centre_of_tile.is_finite() && reach_u.is_finite()) || 2 * h + 1 > n {
+        return None;
+    }
+    let e = (((u_centre_of_tile + 1.0) * scale).round().max(0.0) as usize).clamp(h, n - 1 - h);
+    let node_u = |i: usize| i as f64 / scale - 1.0;
+    let d = h as f64 / scale;
+    let (lo, mid, hi) = (table[e - h] as f64, table[e] as f64, table[e + h] as f64);
+    let w1 = (hi - lo) / (2.0 * d);
+    let w2 = (hi - 2.0 * mid + lo) / (2.0 * d * d);
+    let half = 0.5 * d;
+    let error = (mid + w1 * half + w2 * half * half - table[e + h / 2] as f64).abs();
+    (error < 1e-5).then(|| [node_u(e) as f32, mid as f32, w1 as f32, w2 as f32])
 }
 
 /// Whether the series `R − R_c = (n / 2R_c)(1 − x/4 + x²/8 − 5x³/64)`, `x = n / R_c²`, is exact
@@ -601,6 +637,13 @@ pub(crate) fn add_pulses(
             last_tap: window_len as i32 - 4,
             table_scale: 0.5 * (table.len() - 1) as f32,
             range_series: range_series_allowed(rc, tile.half_diagonal_m, cycles_per_m),
+            weight_quadratic: weight_quadratic(
+                table,
+                projector.u_per_sin * ax / rc - projector.u_centre,
+                projector.u_per_sin
+                    * (0.5 * (x_span_m.1 - x_span_m.0) + ax.abs() * tile.half_diagonal_m / rc)
+                    / (rc - tile.half_diagonal_m).max(f64::MIN_POSITIVE),
+            ),
         };
         let q = p - prepared.p0;
         let data = &prepared.pulses[q * window_len..(q + 1) * window_len];

@@ -90,18 +90,28 @@ pub(crate) unsafe fn accumulate(
 ) {
     // SAFETY: as this function's own contract.
     unsafe {
-        if c.range_series {
-            accumulate_with::<true>(px, c, data, table, acc_re, acc_im, count)
-        } else {
-            accumulate_with::<false>(px, c, data, table, acc_re, acc_im, count)
+        match (c.range_series, c.weight_quadratic.is_some()) {
+            (true, true) => {
+                accumulate_with::<true, true>(px, c, data, table, acc_re, acc_im, count)
+            }
+            (true, false) => {
+                accumulate_with::<true, false>(px, c, data, table, acc_re, acc_im, count)
+            }
+            (false, true) => {
+                accumulate_with::<false, true>(px, c, data, table, acc_re, acc_im, count)
+            }
+            (false, false) => {
+                accumulate_with::<false, false>(px, c, data, table, acc_re, acc_im, count)
+            }
         }
     }
 }
 
-/// [`accumulate`] with the range offset from the series (`SERIES`) or the exact quotient.
+/// [`accumulate`] with the range offset from the series (`SERIES`) or the exact quotient, and
+/// the weight from the pulse's quadratic (`QUADRATIC`) or the table.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn accumulate_with<const SERIES: bool>(
+unsafe fn accumulate_with<const SERIES: bool, const QUADRATIC: bool>(
     px: &TilePixels,
     c: &PulseConsts,
     data: &[Complex32],
@@ -151,6 +161,8 @@ unsafe fn accumulate_with<const SERIES: bool>(
     );
     let (sixth, neg_sixth, neg_half) = (set(1.0 / 6.0), set(-1.0 / 6.0), set(-0.5));
     let two = set(2.0);
+    let [u_expand, w0, w1, w2] = c.weight_quadratic.unwrap_or([0.0; 4]);
+    let (u_expand, w0, w1, w2) = (set(u_expand), set(w0), set(w1), set(w2));
     let words = data.as_ptr() as *const f32;
     // Two passes per chunk of pixels: the geometry (range, weight, tap index, phasor) of every
     // pixel first, then the taps' loads and the sums. Each pass's iterations are short and
@@ -207,19 +219,24 @@ unsafe fn accumulate_with<const SERIES: bool>(
             );
             let inside = _mm256_cmp_ps::<_CMP_LE_OQ>(_mm256_and_ps(u, abs_mask), one);
             let mask = _mm256_and_ps(inside, valid);
-            let entry_f = _mm256_fmadd_ps(_mm256_add_ps(u, one), table_scale, rounder);
-            let entry = _mm256_min_epi32(
-                _mm256_max_epi32(
-                    _mm256_sub_epi32(_mm256_castps_si256(entry_f), rounder_bits),
-                    zero_i,
-                ),
-                last_entry,
-            );
-            // SAFETY: `entry` is clamped to `0..table.len()`.
-            let w = _mm256_mul_ps(
-                unsafe { _mm256_i32gather_ps::<4>(table.as_ptr(), entry) },
-                mask,
-            );
+            let w = if QUADRATIC {
+                let d = _mm256_sub_ps(u, u_expand);
+                _mm256_mul_ps(_mm256_fmadd_ps(_mm256_fmadd_ps(w2, d, w1), d, w0), mask)
+            } else {
+                let entry_f = _mm256_fmadd_ps(_mm256_add_ps(u, one), table_scale, rounder);
+                let entry = _mm256_min_epi32(
+                    _mm256_max_epi32(
+                        _mm256_sub_epi32(_mm256_castps_si256(entry_f), rounder_bits),
+                        zero_i,
+                    ),
+                    last_entry,
+                );
+                // SAFETY: `entry` is clamped to `0..table.len()`.
+                _mm256_mul_ps(
+                    unsafe { _mm256_i32gather_ps::<4>(table.as_ptr(), entry) },
+                    mask,
+                )
+            };
             let pos = _mm256_fmadd_ps(dr, samples_per_m, pos_frac);
             let shifted = _mm256_add_ps(_mm256_sub_ps(pos, half), rounder);
             let a = _mm256_sub_ps(pos, _mm256_sub_ps(shifted, rounder));
