@@ -38,8 +38,9 @@
 //! operation is per lane, so those two give bit-identical sums. With AVX2 + FMA the loop is
 //! [`super::fast_avx2`]'s, written in intrinsics: each pixel's four taps by one load and a
 //! transpose instead of gathers, FMAs, two passes per tile, the weight from a quadratic where
-//! [`weight_quadratic`] allows, and `R − R_c` from a series where [`range_series_allowed`]. Its sums agree with the portable ones within the loop's error
-//! bound (test `every_simd_path_gives_the_portable_sums`).
+//! [`weight_quadratic`] allows, and `R − R_c` from a series where [`range_series_allowed`].
+//! Its sums agree with the portable ones within the loop's error bound (test
+//! `every_simd_path_gives_the_portable_sums`).
 //!
 //! **Memory.** Per tile: seven f32 arrays of at most 256 pixels; per region: the parent's
 //! upsampled window (bounded by its row blocks), and the weight table (128 kB).
