@@ -36,7 +36,7 @@
 //! code is compiled for AVX-512 (16 f32 lanes) where the CPU has it, and runs portable
 //! elsewhere, as `numerics::phasor` does; Rust contracts no multiply-add into an FMA and every
 //! operation is per lane, so those two give bit-identical sums. With AVX2 + FMA the loop is
-//! [`super::fast_avx2`]'s, written in intrinsics: each pixel's four taps by one load and a
+//! `backprojection::fast_avx2`'s, written in intrinsics: each pixel's four taps by one load and a
 //! transpose instead of gathers, FMAs, two passes per tile, the weight from a quadratic where
 //! [`weight_quadratic`] allows, and `R − R_c` from a series where [`range_series_allowed`].
 //! Its sums agree with the portable ones within the loop's error bound (test
