@@ -49,6 +49,7 @@ use super::range_compression::RangeSpectrum;
 use super::range_doppler::{FocusWorkspace, focus_variant};
 use crate::moco::MocoGeometry;
 use crate::numerics::fft::bin_frequency_hz;
+use crate::numerics::phasor::cos_sin;
 use crate::scene::{C_MPS, Scene};
 use num_complex::Complex32;
 use rustfft::FftPlanner;
@@ -161,6 +162,18 @@ impl Variant for ChirpScaling {
         for (o, s) in out.iter_mut().zip(&row[shared.first..]) {
             *o = s * scale;
         }
+        if shared.pre_azimuth_in_pass2 {
+            // exp(−jΔθ(r)) on the swath's bins, r = r_first + i Δr: γ (x0 + i Δr)², x0 =
+            // r_first − R_ref, as a quadratic in i.
+            let gamma = self.pre_azimuth(shared, b, d).gamma_rad_per_m2;
+            let dr = C_MPS / (2.0 * fs);
+            let x0 = 0.5 * C_MPS * (shared.fast_time_start_s + shared.first as f64 / fs) - r_ref;
+            rotate_quadratic(out, gamma * dr * dr, 2.0 * gamma * x0 * dr, gamma * x0 * x0);
+        }
+    }
+
+    fn pre_azimuth_in_pass2(&self) -> bool {
+        true
     }
 
     fn pre_azimuth(&self, shared: &Shared, b: usize, d: f64) -> RangePhase {
@@ -188,24 +201,53 @@ pub const RESTART: usize = 256;
 /// [`crate::numerics::phasor::rotate`] with the
 /// phases `a i² + b i + c` (the slow reference, compared in the tests): eight recurrences, lane
 /// `l` over samples `l, l + 8, …`, whose step `exp(j(a(16 i + 64) + 8 b))` advances by
-/// `exp(j 128 a)` per group, restarted exactly (libm) every [`RESTART`] samples. Each f64
-/// multiplication adds about 10⁻¹⁶, so over 32 steps the phasors stay within 10⁻¹⁴ of exact,
-/// far below the f32 rounding that every sample then takes.
+/// `exp(j 128 a)` per group, restarted every [`RESTART`] samples from
+/// [`crate::numerics::phasor::cos_sin`] (3·10⁻⁹; the per-group curvature from libm). Each f64
+/// multiplication adds about 10⁻¹⁶, and a step's 3·10⁻⁹ grows into at most 10⁻⁷ of phase over
+/// the 32 steps to the next restart: below the f32 rounding (6·10⁻⁸ relative) that every
+/// sample then takes, to within a factor 2.
+///
+/// On x86-64 with AVX2 the same arithmetic runs in 256-bit registers
+/// (`rotate_quadratic_avx2`): the same IEEE operations in the same order, without FMA, so both
+/// paths give the same bits (the unit test compares them), at under half the cost.
 pub fn rotate_quadratic(row: &mut [Complex32], a: f64, b: f64, c: f64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        unsafe { rotate_quadratic_avx2(row, a, b, c) };
+        return;
+    }
+    rotate_quadratic_portable(row, a, b, c);
+}
+
+/// A block's starting phasors and steps, lane `l` at sample `i0 + l`: by the branch-free
+/// polynomials of `phasor::cos_sin` (3·10⁻⁹), which vectorise (sixteen libm calls per restart
+/// cost as much as the block's recurrences).
+#[inline(always)]
+fn restart(i0: usize, a: f64, b: f64, c: f64) -> [[f64; LANES]; 4] {
+    let mut p = [[0.0f64; LANES]; 4];
+    for l in 0..LANES {
+        let i = (i0 + l) as f64;
+        (p[0][l], p[1][l]) = cos_sin(a * i * i + b * i + c);
+        (p[2][l], p[3][l]) = cos_sin(a * (16.0 * i + 64.0) + 8.0 * b);
+    }
+    p
+}
+
+/// `z *= (re + j im)` in f32, the order [`rotate_quadratic_avx2`] keeps.
+#[inline(always)]
+fn times(z: &mut Complex32, re: f64, im: f64) {
+    let (re, im) = (re as f32, im as f32);
+    *z = Complex32::new(z.re * re - z.im * im, z.re * im + z.im * re);
+}
+
+fn rotate_quadratic_portable(row: &mut [Complex32], a: f64, b: f64, c: f64) {
     let (curv_im, curv_re) = (2.0 * a * (LANES * LANES) as f64).sin_cos();
     for (block, chunk) in row.chunks_mut(RESTART).enumerate() {
-        let i0 = block * RESTART;
-        let (mut now_re, mut now_im) = ([0.0f64; LANES], [0.0f64; LANES]);
-        let (mut step_re, mut step_im) = ([0.0f64; LANES], [0.0f64; LANES]);
-        for l in 0..LANES {
-            let i = (i0 + l) as f64;
-            (now_im[l], now_re[l]) = (a * i * i + b * i + c).sin_cos();
-            (step_im[l], step_re[l]) = (a * (16.0 * i + 64.0) + 8.0 * b).sin_cos();
-        }
+        let [mut now_re, mut now_im, mut step_re, mut step_im] = restart(block * RESTART, a, b, c);
         for group in chunk.chunks_mut(LANES) {
             for (l, z) in group.iter_mut().enumerate() {
-                let (re, im) = (now_re[l] as f32, now_im[l] as f32);
-                *z = Complex32::new(z.re * re - z.im * im, z.re * im + z.im * re);
+                times(z, now_re[l], now_im[l]);
             }
             for l in 0..LANES {
                 let (x, y) = (now_re[l], now_im[l]);
@@ -214,6 +256,67 @@ pub fn rotate_quadratic(row: &mut [Complex32], a: f64, b: f64, c: f64) {
                 let (x, y) = (step_re[l], step_im[l]);
                 step_re[l] = x * curv_re - y * curv_im;
                 step_im[l] = x * curv_im + y * curv_re;
+            }
+        }
+    }
+}
+
+/// [`rotate_quadratic_portable`] with each group's eight lanes in two pairs of 256-bit f64
+/// registers (the phasors and steps) and its eight samples in two f32 registers.
+///
+/// # Safety
+/// AVX2 is available.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rotate_quadratic_avx2(row: &mut [Complex32], a: f64, b: f64, c: f64) {
+    use std::arch::x86_64::*;
+    let (curv_im, curv_re) = (2.0 * a * (LANES * LANES) as f64).sin_cos();
+    let (cr, ci) = (_mm256_set1_pd(curv_re), _mm256_set1_pd(curv_im));
+    // x · s − y · t and x · t + y · s, the portable order.
+    let turn = |x: __m256d, y: __m256d, s: __m256d, t: __m256d| {
+        (
+            _mm256_sub_pd(_mm256_mul_pd(x, s), _mm256_mul_pd(y, t)),
+            _mm256_add_pd(_mm256_mul_pd(x, t), _mm256_mul_pd(y, s)),
+        )
+    };
+    for (block, chunk) in row.chunks_mut(RESTART).enumerate() {
+        let mut p = restart(block * RESTART, a, b, c);
+        // SAFETY: AVX2 is enabled for this function. The f64 loads and stores read and write
+        // lanes 0..4 and 4..8 of the eight-lane arrays; group `g` is eight whole samples of
+        // `chunk` (`chunks_exact_mut`), sixteen f32, loaded and stored as two halves of eight.
+        unsafe {
+            let load = |v: &[f64; LANES]| {
+                [
+                    _mm256_loadu_pd(v.as_ptr()),
+                    _mm256_loadu_pd(v.as_ptr().add(4)),
+                ]
+            };
+            let (mut nr, mut ni) = (load(&p[0]), load(&p[1]));
+            let (mut sr, mut si) = (load(&p[2]), load(&p[3]));
+            let mut groups = chunk.chunks_exact_mut(LANES);
+            for group in &mut groups {
+                let z8 = group.as_mut_ptr().cast::<f32>();
+                for h in 0..2 {
+                    // The four phasors as f32, each twice: (re, re) and (im, im) per sample.
+                    let re = _mm256_cvtpd_ps(nr[h]);
+                    let im = _mm256_cvtpd_ps(ni[h]);
+                    let re2 = _mm256_set_m128(_mm_unpackhi_ps(re, re), _mm_unpacklo_ps(re, re));
+                    let im2 = _mm256_set_m128(_mm_unpackhi_ps(im, im), _mm_unpacklo_ps(im, im));
+                    let z = _mm256_loadu_ps(z8.add(8 * h));
+                    let swapped = _mm256_permute_ps(z, 0xB1);
+                    // (re·zr − im·zi, re·zi + im·zr): addsub subtracts in even lanes.
+                    let out = _mm256_addsub_ps(_mm256_mul_ps(z, re2), _mm256_mul_ps(swapped, im2));
+                    _mm256_storeu_ps(z8.add(8 * h), out);
+                    (nr[h], ni[h]) = turn(nr[h], ni[h], sr[h], si[h]);
+                    (sr[h], si[h]) = turn(sr[h], si[h], cr, ci);
+                }
+            }
+            _mm256_storeu_pd(p[0].as_mut_ptr(), nr[0]);
+            _mm256_storeu_pd(p[0].as_mut_ptr().add(4), nr[1]);
+            _mm256_storeu_pd(p[1].as_mut_ptr(), ni[0]);
+            _mm256_storeu_pd(p[1].as_mut_ptr().add(4), ni[1]);
+            for (l, z) in groups.into_remainder().iter_mut().enumerate() {
+                times(z, p[0][l], p[1][l]);
             }
         }
     }
@@ -248,6 +351,16 @@ mod tests {
                 })
                 .collect();
             rotate(&mut slow, &phases);
+            let mut portable = row.clone();
+            rotate_quadratic_portable(&mut portable, a, b, c);
+            assert!(
+                portable
+                    .iter()
+                    .zip(&fast)
+                    .all(|(p, f)| p.re.to_bits() == f.re.to_bits()
+                        && p.im.to_bits() == f.im.to_bits()),
+                "a {a}, b {b}, c {c}: the dispatched path differs from the portable one"
+            );
             let worst = fast
                 .iter()
                 .zip(&slow)

@@ -42,6 +42,9 @@ pub(crate) struct Shared<'a> {
     pub first: usize,
     /// Secondary range compression on (`processing.src`).
     pub src: bool,
+    /// The variant applies its [`Variant::pre_azimuth`] phase itself at the end of pass 2
+    /// (second-order MoCo runs and [`Variant::pre_azimuth_in_pass2`]), so pass 3 does not.
+    pub pre_azimuth_in_pass2: bool,
     /// The range FFT pair.
     pub range: &'a FftPair,
 }
@@ -82,6 +85,12 @@ pub(crate) trait Variant: Sync {
     /// Pass-3 phase of bin `b` (migration factor `d`) that turns this variant's range-Doppler
     /// data into the RDA's.
     fn pre_azimuth(&self, shared: &Shared, b: usize, d: f64) -> RangePhase;
+    /// Whether the variant's `range_row` applies the [`Self::pre_azimuth`] phase to its output
+    /// when [`Shared::pre_azimuth_in_pass2`] says so: on the row while it is in cache, instead
+    /// of a pass of its own over pass 3's rows before second-order MoCo.
+    fn pre_azimuth_in_pass2(&self) -> bool {
+        false
+    }
     /// Length of the pass-2 `phases` and `buf` scratch.
     fn scratch_len(&self, shared: &Shared) -> (usize, usize);
 }

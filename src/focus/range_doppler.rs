@@ -311,6 +311,8 @@ fn focus_core(
         doppler_centroid_hz: centroid_hz,
         first,
         src,
+        pre_azimuth_in_pass2: second.is_some()
+            && variant.is_some_and(|v: &dyn Variant| v.pre_azimuth_in_pass2()),
         range: &rg,
     };
     let rda_coefficients = || -> Vec<(f64, f64)> {
@@ -502,13 +504,15 @@ fn focus_core(
     let recurrent = |phase: Vec<super::frequency_domain::RangePhase>| {
         RecurrentPhase::new(phase, r_ref, dr, MF_PERIOD)
     };
-    let pre = variant.filter(|_| second.is_some()).map(|_| {
-        recurrent(
-            (0..n_az)
-                .map(|b| needed[b].map_or(Default::default(), |d| variant_phase(b, d)))
-                .collect(),
-        )
-    });
+    let pre = variant
+        .filter(|_| second.is_some() && !shared.pre_azimuth_in_pass2)
+        .map(|_| {
+            recurrent(
+                (0..n_az)
+                    .map(|b| needed[b].map_or(Default::default(), |d| variant_phase(b, d)))
+                    .collect(),
+            )
+        });
     let merged = variant.filter(|_| second.is_none()).map(|_| {
         recurrent(
             (0..n_az)
