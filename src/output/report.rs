@@ -106,6 +106,10 @@ pub struct SceneSummary {
     pub pulse_len_s: f64,
     pub prf_hz: f64,
     pub antenna_length_m: f64,
+    /// `radar.squint_deg`, the mounting squint of the beam centre, forward positive; absent
+    /// at broadside (0), so broadside reports are unchanged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub squint_deg: Option<f64>,
     pub speed_mps: f64,
     pub altitude_m: f64,
     pub duration_s: f64,
@@ -209,6 +213,7 @@ pub fn scene_summary(scene: &Scene) -> SceneSummary {
         pulse_len_s: scene.radar.pulse_len_s,
         prf_hz: scene.radar.prf_hz,
         antenna_length_m: scene.radar.antenna_length_m,
+        squint_deg: (scene.radar.squint_deg != 0.0).then_some(scene.radar.squint_deg),
         speed_mps: scene.platform.speed_mps,
         altitude_m: scene.platform.altitude_m,
         duration_s: scene.platform.duration_s,
@@ -332,23 +337,7 @@ pub fn markdown(report: &Report) -> String {
         "# sarmoco report: scene `{}` (seed {})\n",
         s.name, s.seed
     );
-    let _ = writeln!(
-        md,
-        "X = {:.3} GHz, B = {:.1} MHz, fs = {:.1} MHz, PRF = {} Hz, v = {} m/s, H = {} m, \
-         {} pulses × {} samples; windows range `{}`, azimuth `{}`; MoCo `{}`, focuser `{}`.\n",
-        s.carrier_hz / 1e9,
-        s.bandwidth_hz / 1e6,
-        s.sample_rate_hz / 1e6,
-        s.prf_hz,
-        s.speed_mps,
-        s.altitude_m,
-        s.n_pulses,
-        s.n_range_samples,
-        s.range_window,
-        s.azimuth_window,
-        s.moco,
-        s.focuser
-    );
+    let _ = writeln!(md, "{}\n", radar_line(s));
     let _ = writeln!(
         md,
         "Theory (from the actual spectral weighting; azimuth includes the two-way antenna \
@@ -537,6 +526,29 @@ pub fn write_markdown(path: &Path, report: &Report) -> Result<(), OutputError> {
     write_atomic(path, markdown(report).as_bytes())
 }
 
+/// report.md's line of radar, platform and processing settings (the squint only when there
+/// is one, so broadside reports are unchanged).
+fn radar_line(s: &SceneSummary) -> String {
+    format!(
+        "X = {:.3} GHz, B = {:.1} MHz, fs = {:.1} MHz, PRF = {} Hz{}, v = {} m/s, H = {} m, \
+         {} pulses × {} samples; windows range `{}`, azimuth `{}`; MoCo `{}`, focuser `{}`.",
+        s.carrier_hz / 1e9,
+        s.bandwidth_hz / 1e6,
+        s.sample_rate_hz / 1e6,
+        s.prf_hz,
+        s.squint_deg
+            .map_or(String::new(), |q| format!(", squint {q}°")),
+        s.speed_mps,
+        s.altitude_m,
+        s.n_pulses,
+        s.n_range_samples,
+        s.range_window,
+        s.azimuth_window,
+        s.moco,
+        s.focuser
+    )
+}
+
 /// `processing.azimuth_phase_error*` in words, `None` without injection.
 fn injection_summary(scene: &Scene) -> Option<String> {
     use crate::scene::PhaseErrorKind;
@@ -548,5 +560,32 @@ fn injection_summary(scene: &Scene) -> Option<String> {
             inj.amplitude_rad, inj.cycles_per_aperture
         )),
         k => Some(format!("{}, {} rad", k.name(), inj.amplitude_rad)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The squint is in report.json's scene block and report.md's radar line when the scene
+    /// has one, and absent from both at broadside.
+    #[test]
+    fn the_squint_is_reported_only_when_there_is_one() {
+        for (name, squint) in [("ideal", None), ("stress", Some(15.0))] {
+            let scene = crate::scene::load(name, &[]).unwrap();
+            let summary = scene_summary(&scene);
+            let json = serde_json::to_value(&summary).unwrap();
+            assert_eq!(
+                json.get("squint_deg").and_then(|v| v.as_f64()),
+                squint,
+                "{name}"
+            );
+            let line = radar_line(&summary);
+            assert_eq!(
+                line.contains("squint 15°"),
+                squint.is_some(),
+                "{name}: {line}"
+            );
+        }
     }
 }
