@@ -225,13 +225,19 @@ pub fn rotate_quadratic(row: &mut [Complex32], a: f64, b: f64, c: f64) {
 /// cost as much as the block's recurrences).
 #[inline(always)]
 fn restart(i0: usize, a: f64, b: f64, c: f64) -> [[f64; LANES]; 4] {
-    let mut p = [[0.0f64; LANES]; 4];
-    for l in 0..LANES {
-        let i = (i0 + l) as f64;
-        (p[0][l], p[1][l]) = cos_sin(a * i * i + b * i + c);
-        (p[2][l], p[3][l]) = cos_sin(a * (16.0 * i + 64.0) + 8.0 * b);
-    }
-    p
+    let index = |l: usize| (i0 + l) as f64;
+    let now: [(f64, f64); LANES] = std::array::from_fn(|l| {
+        let i = index(l);
+        cos_sin(a * i * i + b * i + c)
+    });
+    let step: [(f64, f64); LANES] =
+        std::array::from_fn(|l| cos_sin(a * (16.0 * index(l) + 64.0) + 8.0 * b));
+    [
+        now.map(|p| p.0),
+        now.map(|p| p.1),
+        step.map(|p| p.0),
+        step.map(|p| p.1),
+    ]
 }
 
 /// `z *= (re + j im)` in f32, the order [`rotate_quadratic_avx2`] keeps.
