@@ -21,8 +21,10 @@
 pub mod extended;
 
 use crate::echo::{self, RawEcho};
+use crate::focus::doppler_centroid::CentroidUsed;
 use crate::focus::range_compression::RangeSpectrum;
 use crate::focus::{
+    self,
     Slc, autofocus, backprojection, chirp_scaling, omega_k, range_compression, range_doppler,
 };
 use crate::fusion::{self, EstimatedTrack, NavRms};
@@ -71,6 +73,8 @@ pub struct StrategyOutcome {
     pub nav_rms: NavRms,
     /// What autofocus estimated, for `+pga`, `+md` and `+me` strategies.
     pub autofocus: Option<AutofocusReport>,
+    /// The Doppler centroid the image was processed about, and how it was decided.
+    pub doppler_centroid: CentroidUsed,
 }
 
 /// Everything a run produced, before anything is written.
@@ -225,6 +229,10 @@ pub type StageTimes = Vec<(&'static str, f64)>;
 ///
 /// `expected` only centres the peak search that places backprojection chips, as it centres
 /// the scorer's; no pixel is formed from it.
+///
+/// The Doppler centroid is decided first ([`focus::doppler_centroid::resolve`]: estimated
+/// from these data after first-order MoCo along `track` for `processing.doppler_centroid =
+/// "estimate"`, with its seconds under `doppler_centroid`), and returned with the image.
 pub fn form_image(
     scene: &Scene,
     focuser: Focuser,
@@ -233,7 +241,7 @@ pub fn form_image(
     expected: &[ExpectedTarget],
     workspace: &mut range_doppler::FocusWorkspace,
     planner: &mut FftPlanner<f32>,
-) -> Result<(Slc, StageTimes), String> {
+) -> Result<(Slc, StageTimes, CentroidUsed), String> {
     if track.position_m.len() != spectrum.grid.n_az {
         return Err(format!(
             "the track has {} positions but the data have {} pulses",
@@ -241,6 +249,29 @@ pub fn form_image(
             spectrum.grid.n_az
         ));
     }
+    let t = Instant::now();
+    let (scene, centroid) =
+        focus::doppler_centroid::resolve(scene, spectrum, &track.position_m, planner)?;
+    let scene = scene.as_ref();
+    let mut stage_s: StageTimes = Vec::new();
+    if centroid.estimate.is_some() {
+        stage_s.push(("doppler_centroid", t.elapsed().as_secs_f64()));
+    }
+    let (slc, times) = form_resolved(scene, focuser, spectrum, track, expected, workspace, planner)?;
+    stage_s.extend(times);
+    Ok((slc, stage_s, centroid))
+}
+
+/// [`form_image`] once the centroid is in `scene`.
+fn form_resolved(
+    scene: &Scene,
+    focuser: Focuser,
+    spectrum: &RangeSpectrum,
+    track: &Track,
+    expected: &[ExpectedTarget],
+    workspace: &mut range_doppler::FocusWorkspace,
+    planner: &mut FftPlanner<f32>,
+) -> Result<(Slc, StageTimes), String> {
     match focuser {
         Focuser::RangeDoppler | Focuser::ChirpScaling | Focuser::OmegaK => {
             let (slc, moco_s, focus_s) =
@@ -597,7 +628,7 @@ fn run_on_echo(
         let nav_rms = navigation_error(scene, &estimate, true_track)
             .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
         add_s("navigation", t.elapsed().as_secs_f64());
-        let (slc, stage_s) = form_image(
+        let (slc, stage_s, centroid) = form_image(
             scene,
             spec.focuser,
             spectrum,
@@ -624,7 +655,14 @@ fn run_on_echo(
             .map_err(PipelineError::Runtime)?;
 
         let t = Instant::now();
-        let mut scored = score_image(&slc, &expected, &theory, &qconfig);
+        // A squinted image is deskewed about the centroid it was processed about.
+        let strategy_qconfig = targets::quality_config_about(scene, centroid.used_hz);
+        let qconfig = if centroid.estimate.is_some() {
+            &strategy_qconfig
+        } else {
+            &qconfig
+        };
+        let mut scored = score_image(&slc, &expected, &theory, qconfig);
         let measured = scored.measurements.iter_mut().map(|m| &mut m.quality);
         quality::moco_residual::annotate(
             measured,
@@ -645,6 +683,7 @@ fn run_on_echo(
             estimate,
             nav_rms,
             autofocus,
+            doppler_centroid: centroid,
         });
     }
     let extended = match reference.or_else(|| echo.reference.clone()) {

@@ -452,7 +452,7 @@ pub fn focus(
     let (n_rg, axes) = (spectrum.grid.n_rg, pipeline::SPECTRA_AXES);
     pipeline::finite::check_samples("the range spectra", &spectrum.data, n_rg, axes, scene)
         .map_err(StageError::Runtime)?;
-    let (slc, _) = pipeline::form_image(
+    let (slc, _, _) = pipeline::form_image(
         scene,
         focuser,
         &spectrum,
@@ -680,6 +680,7 @@ pub fn score(
             files,
             autofocus: None,
             image_quality,
+            doppler_centroid_hz: None,
         }],
         timings_s: [("quality".to_string(), quality_s)].into_iter().collect(),
     })

@@ -242,7 +242,7 @@ fn focus(
     drop(raw);
     let nav = pipeline::simulate_nav(scene, &truth).unwrap();
     let est = pipeline::estimate(navigation, scene, nav.as_ref(), &truth, &pulse_t_s).unwrap();
-    let (slc, _) = pipeline::form_image(
+    let (slc, _, _) = pipeline::form_image(
         scene,
         Focuser::RangeDoppler,
         &spectrum,

@@ -9,6 +9,8 @@
 //! - `frequency_domain`: what those two share with the range-Doppler focuser's passes;
 //! - [`backprojection`]: time-domain backprojection along the estimated track, the exact
 //!   reference (MODEL.md §7), on the same grid;
+//! - [`doppler_centroid`]: the Doppler centroid estimated from the data (ACCC), for
+//!   `processing.doppler_centroid = "estimate"`;
 //! - [`rcmc`]: the windowed-sinc interpolator;
 //! - [`pga`]: phase gradient autofocus on the focused image (`+pga`);
 //! - [`autofocus`]: what every autofocus method shares, map drift (`+md`) and minimum
@@ -28,6 +30,7 @@
 pub mod autofocus;
 pub mod backprojection;
 pub mod chirp_scaling;
+pub mod doppler_centroid;
 pub(crate) mod frequency_domain;
 pub mod omega_k;
 pub mod pga;
@@ -40,11 +43,21 @@ use crate::scene::Scene;
 use num_complex::Complex32;
 use serde::Serialize;
 
-/// The Doppler centroid the focusers process about, Hz: `2 v sin θ_sq / λ` from the radar's
-/// known squint (`radar.squint_deg`; C&W eq. 4.33). The one place it is decided, so that an
-/// estimate from the data (issue 19) can replace it.
+/// The Doppler centroid the focusers process about, Hz, as `processing.doppler_centroid`
+/// sets it: by default (`"nominal"`) `2 v sin θ_sq / λ` from the radar's known squint
+/// (`radar.squint_deg`; C&W eq. 4.33); `"zero"`; a given number. `"estimate"` is resolved from
+/// the data before focusing ([`doppler_centroid::resolve`] puts the estimate in the scene the
+/// focusers see); where no data are at hand (a product's metadata before any image) it is the
+/// nominal centroid, the estimate's own prior (its ambiguity number comes from it).
 pub fn doppler_centroid_hz(scene: &Scene) -> f64 {
-    scene.radar.doppler_centroid_hz(scene.platform.speed_mps)
+    use crate::scene::DopplerCentroid;
+    match scene.processing.doppler_centroid {
+        DopplerCentroid::Nominal | DopplerCentroid::Estimate => {
+            scene.radar.doppler_centroid_hz(scene.platform.speed_mps)
+        }
+        DopplerCentroid::Zero => 0.0,
+        DopplerCentroid::Hz(hz) => hz,
+    }
 }
 
 /// The absolute Doppler of each of the `n_az` azimuth FFT bins, unwrapped about the centroid

@@ -180,7 +180,7 @@ pub fn focus_estimated(
 
 /// The MoCo steps `processing.moco` asks for along `estimate`: first order, second order and
 /// SATA (`"sata"` runs both steps before it). A track equal to the nominal one needs none.
-fn moco_steps<'a>(
+pub(crate) fn moco_steps<'a>(
     scene: &Scene,
     estimate: Option<&'a MocoGeometry>,
 ) -> (

@@ -172,6 +172,11 @@ pub struct StrategyReport {
     /// Scenes with surfaces: the image-domain scores against `reference`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub image_quality: Option<super::image_quality::ImageQualityReport>,
+    /// The Doppler centroid the image was processed about (mode, value used and, for
+    /// `"estimate"`, the estimate per range and azimuth block), when `processing.doppler_centroid`
+    /// is not the default: a default report is the one of before the key.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub doppler_centroid_hz: Option<crate::focus::doppler_centroid::CentroidUsed>,
 }
 
 /// Per-axis RMS navigation error and the LOS error at the reference range, m; `null` when
@@ -288,6 +293,9 @@ pub fn build(
                 files: files.get(&s.name).cloned().unwrap_or_default(),
                 autofocus: s.autofocus.clone(),
                 image_quality: super::image_quality::for_strategy(scene, result, i),
+                doppler_centroid_hz: (scene.processing.doppler_centroid
+                    != crate::scene::DopplerCentroid::default_for(&scene.radar))
+                .then(|| s.doppler_centroid.clone()),
             })
             .collect(),
         geostar: result.geostar.as_ref().map(GeostarReport::new),
@@ -472,6 +480,9 @@ pub fn markdown(report: &Report) -> String {
             &st.targets,
             &report.scene.dem,
         ));
+        if let Some(d) = &st.doppler_centroid_hz {
+            md.push_str(&centroid_line(d));
+        }
         if let Some(a) = &st.autofocus {
             let _ = writeln!(
                 md,
@@ -531,6 +542,33 @@ pub fn markdown(report: &Report) -> String {
         }
     }
     md
+}
+
+/// The report's line on the Doppler centroid an image was processed about.
+fn centroid_line(d: &crate::focus::doppler_centroid::CentroidUsed) -> String {
+    let mut line = format!(
+        "\nDoppler centroid (`{}`): processed about {:.2} Hz",
+        d.mode, d.used_hz
+    );
+    if let Some(e) = &d.estimate {
+        let blocks: Vec<String> = e
+            .range_blocks
+            .iter()
+            .map(|b| format!("{:.0} m: {}", b.range_m, fmt_opt(b.hz, 2)))
+            .collect();
+        let _ = write!(
+            line,
+            "; ACCC {:.2} Hz + {} PRF (ambiguity from the nominal {:.2} Hz), coefficient {:.3}; \
+             per range block (Hz): {}",
+            e.fractional_hz,
+            e.ambiguity,
+            e.nominal_hz,
+            e.coefficient,
+            blocks.join(", ")
+        );
+    }
+    line.push_str(".\n");
+    line
 }
 
 pub fn write_markdown(path: &Path, report: &Report) -> Result<(), OutputError> {

@@ -79,7 +79,7 @@ pub fn reference(
     let spectrum = compress(scene, &raw, planner);
     drop(raw);
     let mut workspace = range_doppler::FocusWorkspace::default();
-    let (slc, _) = form_image(
+    let (slc, _, _) = form_image(
         scene,
         Focuser::RangeDoppler,
         &spectrum,

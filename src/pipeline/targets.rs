@@ -24,6 +24,12 @@ pub fn expected_targets(scene: &Scene) -> Vec<ExpectedTarget> {
 }
 
 pub fn quality_config(scene: &Scene) -> QualityConfig {
+    quality_config_about(scene, crate::focus::doppler_centroid_hz(scene))
+}
+
+/// [`quality_config`] for an image processed about the centroid `doppler_centroid_hz` (one
+/// estimated from the data, `focus::doppler_centroid::resolve`).
+pub fn quality_config_about(scene: &Scene, doppler_centroid_hz: f64) -> QualityConfig {
     QualityConfig {
         chip_size: scene.processing.chip_size,
         upsample: scene.processing.upsample,
@@ -35,7 +41,7 @@ pub fn quality_config(scene: &Scene) -> QualityConfig {
         deskew: (scene.radar.squint_deg != 0.0).then(|| crate::quality::deskew::Deskew {
             carrier_hz: scene.radar.carrier_hz,
             speed_mps: scene.platform.speed_mps,
-            doppler_centroid_hz: crate::focus::doppler_centroid_hz(scene),
+            doppler_centroid_hz,
         }),
     }
 }

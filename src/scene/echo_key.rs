@@ -64,6 +64,7 @@ impl EchoKey {
             bp_chip_azimuth_m: _,
             bp_chip_range_m: _,
             azimuth_qpe_rad: _,
+            doppler_centroid: _,
             dem: _,
         } = processing;
         EchoKey(format!(

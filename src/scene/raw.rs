@@ -84,6 +84,8 @@ pub struct RawProcessing {
     pub bp_chip_azimuth_m: Option<f64>,
     pub bp_chip_range_m: Option<f64>,
     pub azimuth_qpe_rad: Option<f64>,
+    /// `"estimate"`, `"zero"` or a number in Hz.
+    pub doppler_centroid: Option<toml::Value>,
     pub azimuth_phase_error: Option<String>,
     pub azimuth_phase_error_rad: Option<f64>,
     pub azimuth_phase_error_cycles: Option<f64>,

@@ -124,6 +124,30 @@ pub enum MocoOrder {
     Sata,
 }
 
+/// What Doppler centroid the frequency-domain focusers process about
+/// (`processing.doppler_centroid`; `focus::doppler_centroid_hz`, `focus::doppler_centroid`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DopplerCentroid {
+    /// From the known geometry: `2 v sin θ_sq / λ` of `radar.squint_deg` (0 at broadside).
+    Nominal,
+    /// Estimated from the data of each strategy (the ACCC, `focus::doppler_centroid`).
+    Estimate,
+    /// Zero Doppler, whatever the beam's pointing.
+    Zero,
+    /// A given value, Hz.
+    Hz(f64),
+}
+
+impl DopplerCentroid {
+    /// The default mode: the one place it is decided. Today [`Self::Nominal`] for every scene,
+    /// which keeps every output of before `processing.doppler_centroid` byte for byte; with a
+    /// body-fixed antenna (issue 19, `radar.antenna_steering = "body"`) it becomes
+    /// [`Self::Estimate`].
+    pub fn default_for(_radar: &Radar) -> Self {
+        Self::Nominal
+    }
+}
+
 /// The range reference filter (see `focus::range_compression`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RangeFilter {
@@ -213,6 +237,9 @@ pub struct Processing {
     /// `φ_e (2 f_η / B_a)²`, `φ_e` rad at the processed band's edges (the main lobe's first
     /// nulls): a defocus of known size for testing the scorer (MODEL.md §8–9). 0 by default.
     pub azimuth_qpe_rad: f64,
+    /// The Doppler centroid the frequency-domain focusers process about
+    /// (`processing.doppler_centroid`).
+    pub doppler_centroid: DopplerCentroid,
     /// A known slow-time phase error injected into the echo (`processing.azimuth_phase_error`,
     /// `_rad`, `_cycles`; see [`crate::scene::injection`]), the autofocus test hook. None by
     /// default.

@@ -117,6 +117,7 @@ fn int_in(key: &str, v: i64, lo: i64, hi: i64) -> Result<usize, SceneError> {
 }
 
 mod names;
+mod doppler_centroid;
 mod squint;
 mod strategies;
 use names::amplitude;
@@ -365,6 +366,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
             "processing.azimuth_qpe_rad",
             pr.azimuth_qpe_rad.unwrap_or(0.0),
         )?,
+        doppler_centroid: doppler_centroid::parse(pr.doppler_centroid.as_ref(), &radar, &platform)?,
         azimuth_phase_error: phase_error_injection(pr)?,
         map_drift_subapertures: int_in(
             "processing.map_drift_subapertures",
