@@ -675,3 +675,24 @@ fn squint_out_of_range_or_unsupported_names_radar_squint_deg() {
         );
     }
 }
+
+/// `processing.doppler_centroid`: `"estimate"`, `"zero"` or a finite number within the
+/// centroid of a ±30° squint (2 v sin 30° / λ = 4803 Hz on `ideal`). Each a one-line error
+/// naming the key, exit 2.
+#[test]
+fn doppler_centroid_unknown_or_out_of_range_names_the_key() {
+    let key = "processing.doppler_centroid";
+    for (name, value, needle) in [
+        ("dc-word", "\"estimated\"", "'estimated' is not a Doppler centroid"),
+        ("dc-nan", "nan", "finite"),
+        ("dc-inf", "-inf", "finite"),
+        ("dc-big", "5000.0", "beyond ±4803 Hz"),
+        ("dc-bool", "true", "a number in Hz"),
+    ] {
+        input_error(
+            name,
+            &["run", "ideal", "--set", &format!("{key}={value}")],
+            &[key, needle],
+        );
+    }
+}

@@ -165,6 +165,10 @@ pub struct RangeBlock {
     /// Its centroid, unwrapped about the nominal one; `null` without signal.
     pub hz: Option<f64>,
     pub coefficient: f64,
+    /// The block's share of the swath's energy: a block that holds no scatterer of its own
+    /// sees only the range sidelobes of its neighbours' migration curves, cut at its edge,
+    /// and its centroid is biased toward the part of the aperture nearest to it.
+    pub energy_share: f64,
 }
 
 /// One azimuth block's estimate, over every range block.
@@ -174,6 +178,7 @@ pub struct AzimuthBlock {
     pub azimuth_m: f64,
     pub hz: Option<f64>,
     pub coefficient: f64,
+    pub energy_share: f64,
 }
 
 /// What [`estimate`] measured.
@@ -228,17 +233,25 @@ pub fn estimate(
     let nominal_hz = scene.radar.doppler_centroid_hz(scene.platform.speed_mps);
     let unwrap = |c: &Correlation| c.fractional_hz(prf_hz).map(|f| unwrap_about(f, nominal_hz, prf_hz).0);
     let mut total = Correlation::default();
+    blocks.iter().flatten().for_each(|c| total.add(c));
+    let share = |c: &Correlation| {
+        if total.energy > 0.0 {
+            c.energy / total.energy
+        } else {
+            0.0
+        }
+    };
     let range_blocks = range_cols
         .iter()
         .enumerate()
         .map(|(b, cols)| {
             let mut c = Correlation::default();
             blocks.iter().for_each(|row| c.add(&row[b]));
-            total.add(&c);
             RangeBlock {
                 range_m: grid.slant_range_m(0.5 * (cols.start + cols.end - 1) as f64),
                 hz: unwrap(&c),
                 coefficient: c.coefficient(),
+                energy_share: share(&c),
             }
         })
         .collect();
@@ -254,6 +267,7 @@ pub fn estimate(
                 azimuth_m: scene.platform.speed_mps * centre as f64 / prf_hz,
                 hz: unwrap(&c),
                 coefficient: c.coefficient(),
+                energy_share: share(&c),
             }
         })
         .collect();
