@@ -24,8 +24,7 @@ use crate::echo::{self, RawEcho};
 use crate::focus::doppler_centroid::CentroidUsed;
 use crate::focus::range_compression::RangeSpectrum;
 use crate::focus::{
-    self,
-    Slc, autofocus, backprojection, chirp_scaling, omega_k, range_compression, range_doppler,
+    self, Slc, autofocus, backprojection, chirp_scaling, omega_k, range_compression, range_doppler,
 };
 use crate::fusion::{self, EstimatedTrack, NavRms};
 use crate::moco::MocoGeometry;
@@ -257,7 +256,9 @@ pub fn form_image(
     if centroid.estimate.is_some() {
         stage_s.push(("doppler_centroid", t.elapsed().as_secs_f64()));
     }
-    let (slc, times) = form_resolved(scene, focuser, spectrum, track, expected, workspace, planner)?;
+    let (slc, times) = form_resolved(
+        scene, focuser, spectrum, track, expected, workspace, planner,
+    )?;
     stage_s.extend(times);
     Ok((slc, stage_s, centroid))
 }

@@ -21,8 +21,8 @@ use rustfft::FftPlanner;
 use sarmoco::focus::doppler_centroid::{
     AZIMUTH_BLOCK_PULSES, RANGE_BLOCKS, estimate, lag_one, power_spectrum_centroid_reference,
 };
-use sarmoco::focus::range_doppler::swath_columns;
 use sarmoco::focus::range_compression::RangeSpectrum;
+use sarmoco::focus::range_doppler::swath_columns;
 use sarmoco::focus::{ImageGrid, Slc};
 use sarmoco::scene::{self, C_MPS, Scene};
 use std::f64::consts::PI;
@@ -117,8 +117,8 @@ fn accc_is_unbiased_with_the_predicted_scatter_on_an_analytic_signal() {
         }
     }
     let mu2 = (n_lines * pairs) as f64 * (n_lines * pairs) as f64 * r1.norm_sqr();
-    let var_phi = n_lines as f64 * (cov - (pseudo * Complex64::from_polar(1.0, -2.0 * phi)).re)
-        / (2.0 * mu2);
+    let var_phi =
+        n_lines as f64 * (cov - (pseudo * Complex64::from_polar(1.0, -2.0 * phi)).re) / (2.0 * mu2);
     let sigma_hz = prf_hz / (2.0 * PI) * var_phi.sqrt();
 
     let mut rng = ChaCha8Rng::seed_from_u64(1989);
@@ -128,8 +128,7 @@ fn accc_is_unbiased_with_the_predicted_scatter_on_an_analytic_signal() {
         .map(|_| {
             let mut rows = vec![Complex32::new(0.0, 0.0); n * n_lines];
             for line in 0..n_lines {
-                let mut s: Vec<Complex64> =
-                    power.iter().map(|&p| gaussian(&mut rng, p)).collect();
+                let mut s: Vec<Complex64> = power.iter().map(|&p| gaussian(&mut rng, p)).collect();
                 ifft.process(&mut s);
                 for k in 0..n {
                     let z = s[k] + gaussian(&mut rng, noise_power);
@@ -142,8 +141,8 @@ fn accc_is_unbiased_with_the_predicted_scatter_on_an_analytic_signal() {
         })
         .collect();
     let mean = estimates.iter().sum::<f64>() / trials as f64;
-    let std = (estimates.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / (trials - 1) as f64)
-        .sqrt();
+    let std =
+        (estimates.iter().map(|f| (f - mean).powi(2)).sum::<f64>() / (trials - 1) as f64).sqrt();
     let standard_error = sigma_hz / (trials as f64).sqrt();
     eprintln!(
         "analytic: true centroid {fc_hz:.3} Hz; mean estimate {mean:.3} Hz ({:+.3} Hz, {:.2} \
@@ -255,11 +254,19 @@ fn squinted(doppler_centroid: &str) -> Scene {
 /// The centre slant range of each of the estimator's range blocks.
 fn block_centres_m(scene: &Scene) -> Vec<f64> {
     let grid = scene.data_grid();
-    let (first, last) = swath_columns(scene, grid.n_rg, grid.fast_time_start_s, grid.sample_rate_hz);
+    let (first, last) = swath_columns(
+        scene,
+        grid.n_rg,
+        grid.fast_time_start_s,
+        grid.sample_rate_hz,
+    );
     let width = last + 1 - first;
     (0..RANGE_BLOCKS)
         .map(|b| {
-            let (c0, c1) = (first + b * width / RANGE_BLOCKS, first + (b + 1) * width / RANGE_BLOCKS);
+            let (c0, c1) = (
+                first + b * width / RANGE_BLOCKS,
+                first + (b + 1) * width / RANGE_BLOCKS,
+            );
             grid.slant_range_m(0.5 * (c0 + c1 - 1) as f64)
         })
         .collect()
@@ -318,22 +325,37 @@ fn two_degree_squint_estimate_within_5_hz_and_targets_at_theory() {
             100.0 * irw_az
         );
         for (what, d) in [("range", irw_rg), ("azimuth", irw_az)] {
-            assert!(d.abs() < 0.02, "{label}: {what} IRW {:+.3} % (bound 2 %)", 100.0 * d);
+            assert!(
+                d.abs() < 0.02,
+                "{label}: {what} IRW {:+.3} % (bound 2 %)",
+                100.0 * d
+            );
         }
         for (what, d) in [("range", pslr_rg), ("azimuth", pslr_az)] {
-            assert!(d.abs() <= 0.5, "{label}: {what} PSLR {d:+.3} dB (bound 0.5 dB)");
+            assert!(
+                d.abs() <= 0.5,
+                "{label}: {what} PSLR {d:+.3} dB (bound 0.5 dB)"
+            );
         }
     }
 }
 
 /// The row and column of the largest sample of `slc` within `x_m ± half_x_m` and
 /// `[r_lo_m, r_hi_m]`.
-fn largest_sample_at(slc: &Slc, x_m: f64, half_x_m: f64, (r_lo_m, r_hi_m): (f64, f64)) -> (usize, usize) {
+fn largest_sample_at(
+    slc: &Slc,
+    x_m: f64,
+    half_x_m: f64,
+    (r_lo_m, r_hi_m): (f64, f64),
+) -> (usize, usize) {
     let g = slc.grid;
     let row = |x: f64| ((x - g.azimuth_origin_m) / g.azimuth_spacing_m).round() as isize;
     let col = |r: f64| ((r - g.range_origin_m) / g.range_spacing_m).round() as isize;
     let clamp = |v: isize, n: usize| v.clamp(0, n as isize - 1) as usize;
-    let (k0, k1) = (clamp(row(x_m - half_x_m), g.n_az), clamp(row(x_m + half_x_m), g.n_az));
+    let (k0, k1) = (
+        clamp(row(x_m - half_x_m), g.n_az),
+        clamp(row(x_m + half_x_m), g.n_az),
+    );
     let (j0, j1) = (clamp(col(r_lo_m), g.n_rg), clamp(col(r_hi_m), g.n_rg));
     let (mut best, mut at) = (0.0f32, (k0, j0));
     for k in k0..=k1 {
@@ -362,6 +384,7 @@ fn largest_sample(slc: &Slc, x_m: f64, half_x_m: f64, r_m: (f64, f64)) -> (f64, 
 /// refined by 8× FFT upsampling of a 32 × 32 chip about it (MODEL.md §8) after shifting the
 /// chip's azimuth spectrum by `−centre_hz` (the centre of the band the image was processed
 /// about), so that its zeros go into the spectral gap: `(|peak|, x_m, r_m)`.
+#[allow(clippy::needless_range_loop)] // column passes of a 2-D FFT read clearest by index
 fn refined_peak(
     slc: &Slc,
     speed_mps: f64,
@@ -457,7 +480,13 @@ fn zero_doppler_prediction(
     let prf = scene.radar.prf_hz;
     let b_hz = scene.radar.bandwidth_hz;
     let half_band = 0.5 * scene.azimuth_band_hz();
-    let sinc = |x: f64| if x == 0.0 { 1.0 } else { (PI * x).sin() / (PI * x) };
+    let sinc = |x: f64| {
+        if x == 0.0 {
+            1.0
+        } else {
+            (PI * x).sin() / (PI * x)
+        }
+    };
     let d = |f: f64| (1.0 - (lambda * f / (2.0 * v)).powi(2)).sqrt();
     let df = 0.25;
     let lobe: Vec<(f64, f64)> = (0..)
@@ -477,9 +506,10 @@ fn zero_doppler_prediction(
         .map(|&(f, g)| (f, f - prf, g))
         .collect();
     let r_of = |f: f64, fp: f64| r0_m * d(fp) / d(f);
-    let (r_min, r_max) = aliased.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(f, fp, _)| {
-        (lo.min(r_of(f, fp)), hi.max(r_of(f, fp)))
-    });
+    let (r_min, r_max) = aliased.iter().fold(
+        (f64::INFINITY, f64::NEG_INFINITY),
+        |(lo, hi), &(f, fp, _)| (lo.min(r_of(f, fp)), hi.max(r_of(f, fp))),
+    );
     // On the image's own samples about the predicted place (the measurement takes the
     // largest sample: the ambiguity is spread, and its hard edges in azimuth, where the
     // processed band's edges fall, would ring in an FFT-upsampled chip).

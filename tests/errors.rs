@@ -683,7 +683,11 @@ fn squint_out_of_range_or_unsupported_names_radar_squint_deg() {
 fn doppler_centroid_unknown_or_out_of_range_names_the_key() {
     let key = "processing.doppler_centroid";
     for (name, value, needle) in [
-        ("dc-word", "\"estimated\"", "'estimated' is not a Doppler centroid"),
+        (
+            "dc-word",
+            "\"estimated\"",
+            "'estimated' is not a Doppler centroid",
+        ),
         ("dc-nan", "nan", "finite"),
         ("dc-inf", "-inf", "finite"),
         ("dc-big", "5000.0", "beyond ±4803 Hz"),

@@ -138,7 +138,9 @@ pub fn power_spectrum_centroid_reference(
             let spectrum: Complex64 = s
                 .iter()
                 .enumerate()
-                .map(|(k, &v)| v * Complex64::from_polar(1.0, -2.0 * PI * (b * k) as f64 / m as f64))
+                .map(|(k, &v)| {
+                    v * Complex64::from_polar(1.0, -2.0 * PI * (b * k) as f64 / m as f64)
+                })
                 .sum();
             let bin = Complex64::from_polar(1.0, 2.0 * PI * b as f64 / m as f64);
             c.lag_one += spectrum.norm_sqr() * bin / m as f64;
@@ -231,7 +233,10 @@ pub fn estimate(
         .collect();
 
     let nominal_hz = scene.radar.doppler_centroid_hz(scene.platform.speed_mps);
-    let unwrap = |c: &Correlation| c.fractional_hz(prf_hz).map(|f| unwrap_about(f, nominal_hz, prf_hz).0);
+    let unwrap = |c: &Correlation| {
+        c.fractional_hz(prf_hz)
+            .map(|f| unwrap_about(f, nominal_hz, prf_hz).0)
+    };
     let mut total = Correlation::default();
     blocks.iter().flatten().for_each(|c| total.add(c));
     let share = |c: &Correlation| {

@@ -36,9 +36,7 @@ pub(super) fn parse(
         Some(other) => {
             return Err(SceneError::new(
                 KEY,
-                format!(
-                    "is {other}: use \"estimate\" (from the data), \"zero\" or a number in Hz"
-                ),
+                format!("is {other}: use \"estimate\" (from the data), \"zero\" or a number in Hz"),
             ));
         }
     };

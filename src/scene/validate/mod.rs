@@ -116,8 +116,8 @@ fn int_in(key: &str, v: i64, lo: i64, hi: i64) -> Result<usize, SceneError> {
     }
 }
 
-mod names;
 mod doppler_centroid;
+mod names;
 mod squint;
 mod strategies;
 use names::amplitude;
