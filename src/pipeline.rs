@@ -256,31 +256,14 @@ pub fn form_image(
     if centroid.estimate.is_some() {
         stage_s.push(("doppler_centroid", t.elapsed().as_secs_f64()));
     }
-    let (slc, times) = form_resolved(
-        scene, focuser, spectrum, track, expected, workspace, planner,
-    )?;
-    stage_s.extend(times);
-    Ok((slc, stage_s, centroid))
-}
-
-/// [`form_image`] once the centroid is in `scene`.
-fn form_resolved(
-    scene: &Scene,
-    focuser: Focuser,
-    spectrum: &RangeSpectrum,
-    track: &Track,
-    expected: &[ExpectedTarget],
-    workspace: &mut range_doppler::FocusWorkspace,
-    planner: &mut FftPlanner<f32>,
-) -> Result<(Slc, StageTimes), String> {
-    match focuser {
+    let slc = match focuser {
         Focuser::RangeDoppler | Focuser::ChirpScaling | Focuser::OmegaK => {
             let (slc, moco_s, focus_s) =
                 frequency_domain_image(scene, focuser, spectrum, track, workspace, planner);
-            Ok((slc, vec![("moco", moco_s), ("focus", focus_s)]))
+            stage_s.extend([("moco", moco_s), ("focus", focus_s)]);
+            slc
         }
         Focuser::Backprojection | Focuser::Ffbp => {
-            let mut stage_s: StageTimes = Vec::new();
             let centres = match scene.processing.bp_region {
                 // The whole grid is formed: there is nothing to place.
                 BpRegion::Full => Vec::new(),
@@ -320,9 +303,10 @@ fn form_resolved(
             // the pixel-pulse pairs it summed.
             stage_s.push(("bp_focus", bp_s));
             stage_s.push(("bp_pixel_pulses", pairs as f64));
-            Ok((slc, stage_s))
+            slc
         }
-    }
+    };
+    Ok((slc, stage_s, centroid))
 }
 
 /// The range-Doppler image along `track` with the scene's MoCo, and the seconds spent on the
