@@ -21,9 +21,10 @@
 pub mod extended;
 
 use crate::echo::{self, RawEcho};
+use crate::focus::doppler_centroid::CentroidUsed;
 use crate::focus::range_compression::RangeSpectrum;
 use crate::focus::{
-    Slc, autofocus, backprojection, chirp_scaling, omega_k, range_compression, range_doppler,
+    self, Slc, autofocus, backprojection, chirp_scaling, omega_k, range_compression, range_doppler,
 };
 use crate::fusion::{self, EstimatedTrack, NavRms};
 use crate::moco::MocoGeometry;
@@ -71,6 +72,8 @@ pub struct StrategyOutcome {
     pub nav_rms: NavRms,
     /// What autofocus estimated, for `+pga`, `+md` and `+me` strategies.
     pub autofocus: Option<AutofocusReport>,
+    /// The Doppler centroid the image was processed about, and how it was decided.
+    pub doppler_centroid: CentroidUsed,
 }
 
 /// Everything a run produced, before anything is written.
@@ -225,6 +228,10 @@ pub type StageTimes = Vec<(&'static str, f64)>;
 ///
 /// `expected` only centres the peak search that places backprojection chips, as it centres
 /// the scorer's; no pixel is formed from it.
+///
+/// The Doppler centroid is decided first ([`focus::doppler_centroid::resolve`]: estimated
+/// from these data after first-order MoCo along `track` for `processing.doppler_centroid =
+/// "estimate"`, with its seconds under `doppler_centroid`), and returned with the image.
 pub fn form_image(
     scene: &Scene,
     focuser: Focuser,
@@ -233,7 +240,7 @@ pub fn form_image(
     expected: &[ExpectedTarget],
     workspace: &mut range_doppler::FocusWorkspace,
     planner: &mut FftPlanner<f32>,
-) -> Result<(Slc, StageTimes), String> {
+) -> Result<(Slc, StageTimes, CentroidUsed), String> {
     if track.position_m.len() != spectrum.grid.n_az {
         return Err(format!(
             "the track has {} positions but the data have {} pulses",
@@ -241,14 +248,22 @@ pub fn form_image(
             spectrum.grid.n_az
         ));
     }
-    match focuser {
+    let t = Instant::now();
+    let (scene, centroid) =
+        focus::doppler_centroid::resolve(scene, spectrum, &track.position_m, planner)?;
+    let scene = scene.as_ref();
+    let mut stage_s: StageTimes = Vec::new();
+    if centroid.estimate.is_some() {
+        stage_s.push(("doppler_centroid", t.elapsed().as_secs_f64()));
+    }
+    let slc = match focuser {
         Focuser::RangeDoppler | Focuser::ChirpScaling | Focuser::OmegaK => {
             let (slc, moco_s, focus_s) =
                 frequency_domain_image(scene, focuser, spectrum, track, workspace, planner);
-            Ok((slc, vec![("moco", moco_s), ("focus", focus_s)]))
+            stage_s.extend([("moco", moco_s), ("focus", focus_s)]);
+            slc
         }
         Focuser::Backprojection | Focuser::Ffbp => {
-            let mut stage_s: StageTimes = Vec::new();
             let centres = match scene.processing.bp_region {
                 // The whole grid is formed: there is nothing to place.
                 BpRegion::Full => Vec::new(),
@@ -288,9 +303,10 @@ pub fn form_image(
             // the pixel-pulse pairs it summed.
             stage_s.push(("bp_focus", bp_s));
             stage_s.push(("bp_pixel_pulses", pairs as f64));
-            Ok((slc, stage_s))
+            slc
         }
-    }
+    };
+    Ok((slc, stage_s, centroid))
 }
 
 /// The range-Doppler image along `track` with the scene's MoCo, and the seconds spent on the
@@ -597,7 +613,7 @@ fn run_on_echo(
         let nav_rms = navigation_error(scene, &estimate, true_track)
             .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
         add_s("navigation", t.elapsed().as_secs_f64());
-        let (slc, stage_s) = form_image(
+        let (slc, stage_s, centroid) = form_image(
             scene,
             spec.focuser,
             spectrum,
@@ -624,7 +640,14 @@ fn run_on_echo(
             .map_err(PipelineError::Runtime)?;
 
         let t = Instant::now();
-        let mut scored = score_image(&slc, &expected, &theory, &qconfig);
+        // A squinted image is deskewed about the centroid it was processed about.
+        let strategy_qconfig = targets::quality_config_about(scene, centroid.used_hz);
+        let qconfig = if centroid.estimate.is_some() {
+            &strategy_qconfig
+        } else {
+            &qconfig
+        };
+        let mut scored = score_image(&slc, &expected, &theory, qconfig);
         let measured = scored.measurements.iter_mut().map(|m| &mut m.quality);
         quality::moco_residual::annotate(
             measured,
@@ -645,6 +668,7 @@ fn run_on_echo(
             estimate,
             nav_rms,
             autofocus,
+            doppler_centroid: centroid,
         });
     }
     let extended = match reference.or_else(|| echo.reference.clone()) {
