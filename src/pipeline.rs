@@ -44,7 +44,8 @@ mod motion;
 mod targets;
 pub use buffers::RunBuffers;
 pub use motion::{
-    check_motion_bound, draw_true_motion, geostar_summary, navigation_error, true_motion,
+    attitude_error, check_motion_bound, draw_true_motion, geostar_summary, navigation_error,
+    true_motion,
 };
 pub use targets::{expected_targets, quality_config, score};
 
@@ -69,6 +70,8 @@ pub struct StrategyOutcome {
     pub estimate: EstimatedTrack,
     /// RMS of the estimate against the true track at the pulse times (MODEL.md §6 for `los`).
     pub nav_rms: NavRms,
+    /// With `[attitude]`: the attitude RMS error and the lever arm's LOS contribution.
+    pub attitude_error: Option<fusion::AttitudeError>,
     /// What autofocus estimated, for `+pga`, `+md` and `+me` strategies.
     pub autofocus: Option<AutofocusReport>,
 }
@@ -136,7 +139,11 @@ pub fn estimate(
     pulse_t_s: &[f64],
 ) -> Result<EstimatedTrack, String> {
     match strategy {
-        Navigation::Truth => Ok(truth_estimate(truth.sample(pulse_t_s))),
+        Navigation::Truth => {
+            let mut e = truth_estimate(truth.sample_apc(pulse_t_s));
+            e.attitude_rad = truth.attitude().map(|a| a.sample(pulse_t_s));
+            Ok(e)
+        }
         s => estimate_navigated(s, scene, nav, pulse_t_s),
     }
 }
@@ -148,12 +155,31 @@ pub fn truth_estimate(true_track: Track) -> EstimatedTrack {
         track: true_track,
         fit: None,
         sigma_m: None,
+        attitude_rad: None,
     }
 }
 
 /// The estimate of every strategy but `truth`: the nominal track (`none`), or a fusion of the
 /// sensor logs `nav` with the scene's sensor models (MODEL.md §5). Never sees the true track.
 pub fn estimate_navigated(
+    strategy: Navigation,
+    scene: &Scene,
+    nav: Option<&NavLog>,
+    pulse_t_s: &[f64],
+) -> Result<EstimatedTrack, String> {
+    let mut estimate = fusion_estimate(strategy, scene, nav, pulse_t_s)?;
+    // The fusion estimated the reference point; its own attitude turns the lever arm.
+    let attitude =
+        fusion::lever_arm::strategy_attitude(strategy, nav, pulse_t_s, scene.lever_arm_attitude)
+            .map_err(|e| e.to_string())?;
+    if let Some(attitude) = attitude {
+        fusion::lever_arm::apply(&mut estimate, attitude, scene.platform.lever_arm_m);
+    }
+    Ok(estimate)
+}
+
+/// The fusion's estimate of the reference point ([`estimate_navigated`] before the lever arm).
+fn fusion_estimate(
     strategy: Navigation,
     scene: &Scene,
     nav: Option<&NavLog>,
@@ -596,6 +622,8 @@ fn run_on_echo(
             .map_err(PipelineError::Runtime)?;
         let nav_rms = navigation_error(scene, &estimate, true_track)
             .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
+        let attitude_error = attitude_error(scene, &estimate, truth)
+            .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
         add_s("navigation", t.elapsed().as_secs_f64());
         let (slc, stage_s) = form_image(
             scene,
@@ -644,6 +672,7 @@ fn run_on_echo(
             noise_floor_db: scored.noise_floor_db,
             estimate,
             nav_rms,
+            attitude_error,
             autofocus,
         });
     }

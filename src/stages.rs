@@ -377,6 +377,7 @@ fn given_track(track: Track, label: &str, focuser: Focuser) -> (String, Estimate
         track,
         fit: None,
         sigma_m: None,
+        attitude_rad: None,
     };
     (name, estimate, focuser)
 }
@@ -672,6 +673,7 @@ pub fn score(
         strategies: vec![StrategyReport {
             name: meta.strategy.clone(),
             nav_rms_error_m: nav_rms,
+            attitude_error: None,
             entropy: finite(scored.entropy),
             contrast: finite(scored.contrast),
             noise_floor_db: scored.noise_floor_db,

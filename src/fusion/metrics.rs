@@ -68,3 +68,53 @@ pub fn nav_rms(
         los: rms(ss[3]),
     })
 }
+
+/// A strategy's attitude error against the truth and what it does through the lever arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AttitudeError {
+    /// RMS of the estimated minus the true roll, pitch and yaw over the track's samples, rad.
+    pub rms_rad: [f64; 3],
+    /// RMS of the LOS error at the reference range that the lever arm alone contributes, m:
+    /// [`nav_rms`]'s LOS of the track against itself with the true lever-arm offset
+    /// `(R − I) L` in place of the strategy's `(R̂ − I) L` (the pulses of the flight).
+    pub lever_arm_los_rms_m: f64,
+}
+
+/// [`AttitudeError`] of an estimate whose track carries `(R̂ − I) L` for its attitude
+/// `estimate_rad`, against the true attitude `truth_rad` at the same samples.
+pub fn attitude_error(
+    estimate: &Track,
+    estimate_rad: &[[f64; 3]],
+    truth_rad: &[[f64; 3]],
+    lever_arm_m: [f64; 3],
+    r_ref_m: f64,
+    speed_mps: f64,
+    altitude_m: f64,
+) -> Result<AttitudeError, FusionError> {
+    use crate::trajectory::attitude::lever_arm_offset_m;
+    let n = estimate.position_m.len();
+    if estimate_rad.len() != n || truth_rad.len() != n {
+        return Err(FusionError::TrackMismatch {
+            n_est: estimate_rad.len(),
+            n_truth: truth_rad.len(),
+        });
+    }
+    let mut ss = [0.0; 3];
+    let mut with_true_arm = estimate.clone();
+    for i in 0..n {
+        for (axis, s) in ss.iter_mut().enumerate() {
+            *s += (estimate_rad[i][axis] - truth_rad[i][axis]).powi(2);
+        }
+        let (e, t) = (
+            lever_arm_offset_m(estimate_rad[i], lever_arm_m),
+            lever_arm_offset_m(truth_rad[i], lever_arm_m),
+        );
+        let p = &mut with_true_arm.position_m[i];
+        *p = std::array::from_fn(|a| p[a] - e[a] + t[a]);
+    }
+    let los = nav_rms(estimate, &with_true_arm, r_ref_m, speed_mps, altitude_m)?.los;
+    Ok(AttitudeError {
+        rms_rad: ss.map(|s| (s / n.max(1) as f64).sqrt()),
+        lever_arm_los_rms_m: los,
+    })
+}

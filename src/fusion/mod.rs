@@ -36,6 +36,7 @@
 
 pub mod inertial_rts;
 mod least_squares;
+pub mod lever_arm;
 mod metrics;
 pub mod rts;
 
@@ -46,7 +47,7 @@ use crate::sensors::inertial::Mechanisation;
 use crate::trajectory::{Track, TrajectoryError, interpolate_cubic, nominal_position_m};
 use least_squares::imu_geostar;
 pub use least_squares::{gm_residual_variance, ls_leverage, ls_theory_rms_m};
-pub use metrics::{NavRms, nav_rms};
+pub use metrics::{AttitudeError, NavRms, attitude_error, nav_rms};
 pub use rts::{RtsError, SensorModel};
 
 /// The least-squares estimate of the IMU's systematic error, per axis.
@@ -77,6 +78,9 @@ pub struct EstimatedTrack {
     /// The estimator's own 1σ of the track error per axis x, y, z at the track's times, m
     /// (`imu+geostar-rts`: the smoother's posterior std; `None` where a strategy has none).
     pub sigma_m: Option<Vec<[f64; 3]>>,
+    /// The attitude (roll, pitch, yaw) the strategy turned the lever arm with at the track's
+    /// times, rad ([`lever_arm`]); `None` without `[attitude]`.
+    pub attitude_rad: Option<Vec<[f64; 3]>>,
 }
 
 /// What the fusion strategies need beyond the log: the polynomial degree of `imu+geostar` and
@@ -162,6 +166,7 @@ pub fn nominal_track(pulse_t_s: &[f64], speed_mps: f64, altitude_m: f64) -> Esti
         },
         fit: None,
         sigma_m: None,
+        attitude_rad: None,
     }
 }
 
@@ -216,6 +221,7 @@ pub fn estimate(
         track,
         fit,
         sigma_m,
+        attitude_rad: None,
     })
 }
 

@@ -157,6 +157,10 @@ pub struct StrategyReport {
     pub name: String,
     /// RMS navigation error of the strategy's track against the truth at the pulse times.
     pub nav_rms_error_m: NavRmsReport,
+    /// With `[attitude]` only: the attitude RMS error per axis and the lever arm's LOS
+    /// contribution (`fusion::AttitudeError`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub attitude_error: Option<AttitudeErrorReport>,
     /// `null` when not finite (an image without energy), never a made-up number.
     pub entropy: Option<f64>,
     pub contrast: Option<f64>,
@@ -172,6 +176,28 @@ pub struct StrategyReport {
     /// Scenes with surfaces: the image-domain scores against `reference`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub image_quality: Option<super::image_quality::ImageQualityReport>,
+}
+
+/// A strategy's attitude error: RMS of estimate − truth per axis over the pulses, rad, and
+/// the RMS LOS error at the reference range the lever arm alone contributes, m; `null` when
+/// not finite.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct AttitudeErrorReport {
+    pub roll_rms_rad: Option<f64>,
+    pub pitch_rms_rad: Option<f64>,
+    pub yaw_rms_rad: Option<f64>,
+    pub lever_arm_los_rms_m: Option<f64>,
+}
+
+impl AttitudeErrorReport {
+    pub fn new(e: &crate::fusion::AttitudeError) -> Self {
+        Self {
+            roll_rms_rad: finite(e.rms_rad[0]),
+            pitch_rms_rad: finite(e.rms_rad[1]),
+            yaw_rms_rad: finite(e.rms_rad[2]),
+            lever_arm_los_rms_m: finite(e.lever_arm_los_rms_m),
+        }
+    }
 }
 
 /// Per-axis RMS navigation error and the LOS error at the reference range, m; `null` when
@@ -280,6 +306,7 @@ pub fn build(
                     z: finite(s.nav_rms.z),
                     los: finite(s.nav_rms.los),
                 },
+                attitude_error: s.attitude_error.as_ref().map(AttitudeErrorReport::new),
                 entropy: finite(s.entropy),
                 contrast: finite(s.contrast),
                 noise_floor_db: s.noise_floor_db,
@@ -415,6 +442,17 @@ pub fn markdown(report: &Report) -> String {
             fmt_opt(n.z, 3),
             fmt_opt(n.los, 3)
         );
+        if let Some(a) = &st.attitude_error {
+            let _ = writeln!(
+                md,
+                "attitude RMS error roll {} mrad, pitch {} mrad, yaw {} mrad; lever arm's LOS \
+                 error {} mm RMS\n",
+                fmt_opt(a.roll_rms_rad.map(|v| v * 1e3), 3),
+                fmt_opt(a.pitch_rms_rad.map(|v| v * 1e3), 3),
+                fmt_opt(a.yaw_rms_rad.map(|v| v * 1e3), 3),
+                fmt_opt(a.lever_arm_los_rms_m.map(|v| v * 1e3), 3)
+            );
+        }
         let _ = writeln!(
             md,
             "| target | status | IRW rg (m) | IRW az (m) | main lobe rg (m) | main lobe az (m) | \

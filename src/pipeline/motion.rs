@@ -5,6 +5,7 @@
 //! never read by a strategy).
 
 use super::*;
+use crate::trajectory::attitude::TrueAttitude;
 
 /// GEOSTAR's fixes scored against the truth, for the report (no strategy reads it).
 pub fn geostar_summary(
@@ -31,6 +32,28 @@ pub fn navigation_error(
     )
 }
 
+/// The estimate's attitude error and the lever arm's LOS contribution against the true
+/// attitude ([`fusion::attitude_error`]), when the scene has `[attitude]`. Scoring only.
+pub fn attitude_error(
+    scene: &Scene,
+    estimate: &EstimatedTrack,
+    truth: &TrueTrajectory,
+) -> Result<Option<fusion::AttitudeError>, fusion::FusionError> {
+    let (Some(est), Some(true_attitude)) = (&estimate.attitude_rad, truth.attitude()) else {
+        return Ok(None);
+    };
+    fusion::attitude_error(
+        &estimate.track,
+        est,
+        &true_attitude.sample(&estimate.track.t_s),
+        scene.platform.lever_arm_m,
+        scene.swath.reference_range_m(),
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+    )
+    .map(Some)
+}
+
 /// The true trajectory, the pulse times and the true APC at each pulse: what the echo is
 /// synthesised along, and what every estimate is scored against. A drawn track that leaves
 /// the motion bound the raw window was sized for is refused ([`check_motion_bound`]).
@@ -54,7 +77,16 @@ pub fn draw_true_motion(scene: &Scene) -> Result<(TrueTrajectory, Vec<f64>, Trac
         scene.seed,
     )
     .map_err(|e| PipelineError::Runtime(e.to_string()))?;
-    let true_track = truth.sample(&pulse_t_s);
+    // The body's attitude turns the lever arm (scene::attitude); without `[attitude]` the
+    // APC is the reference point, as before attitude was modelled.
+    let truth = if scene.attitude.is_present() {
+        let attitude = TrueAttitude::new(&scene.attitude, scene.platform.duration_s, scene.seed)
+            .map_err(|e| PipelineError::Runtime(e.to_string()))?;
+        truth.with_attitude(attitude, scene.platform.lever_arm_m)
+    } else {
+        truth
+    };
+    let true_track = truth.sample_apc(&pulse_t_s);
     Ok((truth, pulse_t_s, true_track))
 }
 

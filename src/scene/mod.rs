@@ -10,6 +10,7 @@
 //!
 //! Every error names the key and says how to fix it. Nothing after validation re-checks input.
 
+pub mod attitude;
 pub mod echo_key;
 pub mod injection;
 pub mod memory;
@@ -22,6 +23,7 @@ pub mod topography;
 mod types;
 pub mod validate;
 
+pub use attitude::{AngleSinusoid, AngleTurbulence, AttitudeModel, LeverArmAttitude};
 pub use echo_key::EchoKey;
 pub use injection::{PhaseErrorInjection, PhaseErrorKind};
 #[cfg(test)]
@@ -103,8 +105,13 @@ pub struct Scene {
     /// How scoring judges focus (`[quality]`).
     pub quality: QualityRules,
     pub motion: MotionModel,
+    /// The body's true attitude (`[attitude]`, [`attitude`]); the lever arm is
+    /// `platform.lever_arm_m`.
+    pub attitude: AttitudeModel,
     pub nav: Option<NavSensors>,
     pub fusion_degree: usize,
+    /// The test hook `fusion.lever_arm_attitude` ([`LeverArmAttitude`]).
+    pub lever_arm_attitude: LeverArmAttitude,
     pub strategies: Vec<String>,
     pub targets: Vec<Target>,
     /// Distributed surfaces (`[[surfaces]]`, [`surface`]); empty for point-target scenes.
@@ -179,10 +186,13 @@ impl Scene {
         }
     }
 
-    /// The motion bound `D`, metres: `|d(t)| ≤ D` for the true deviation (4σ for turbulence),
-    /// so no slant range moves by more ([`MotionModel::deviation_bound_m`]).
+    /// The motion bound `D`, metres: `|P(t) − P_nom(t)| ≤ D` for the true APC (4σ for
+    /// turbulence), so no slant range moves by more: the reference point's deviation bound
+    /// ([`MotionModel::deviation_bound_m`]) plus the lever arm's
+    /// ([`AttitudeModel::lever_arm_bound_m`], exactly 0 without attitude or arm), by the
+    /// triangle inequality.
     pub fn motion_bound_m(&self) -> f64 {
-        self.motion.deviation_bound_m()
+        self.motion.deviation_bound_m() + self.attitude.lever_arm_bound_m(self.platform.lever_arm_m)
     }
 
     /// The guard `G` of the raw window, metres: one slant-range resolution cell `c / (2B)`.

@@ -23,6 +23,7 @@ pub struct RawScene {
     #[serde(default)]
     pub quality: RawQuality,
     pub motion: Option<RawMotion>,
+    pub attitude: Option<RawAttitude>,
     pub imu: Option<RawImu>,
     pub geostar: Option<RawGeostar>,
     pub altimeter: Option<RawAltimeter>,
@@ -57,6 +58,8 @@ pub struct RawPlatform {
     pub speed_mps: f64,
     pub altitude_m: f64,
     pub duration_s: f64,
+    /// The APC from the navigation reference point, body frame `[x, y, z]`, m.
+    pub lever_arm_m: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -138,6 +141,30 @@ pub struct RawMotion {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
+pub struct RawAngleSinusoid {
+    pub amplitude_rad: f64,
+    pub frequency_hz: f64,
+    #[serde(default)]
+    pub phase_rad: f64,
+}
+
+/// `[attitude]`: roll, pitch and yaw of the body (`scene::attitude`).
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAttitude {
+    #[serde(default)]
+    pub roll: Vec<RawAngleSinusoid>,
+    #[serde(default)]
+    pub pitch: Vec<RawAngleSinusoid>,
+    #[serde(default)]
+    pub yaw: Vec<RawAngleSinusoid>,
+    /// Second-order Gauss-Markov turbulence per axis (roll, pitch, yaw), 1σ in rad.
+    pub turbulence_std_rad: Option<[f64; 3]>,
+    pub turbulence_correlation_s: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RawImu {
     pub rate_hz: f64,
     pub systematic_cross_track_m: Option<Vec<f64>>,
@@ -196,6 +223,8 @@ pub struct RawAltimeter {
 #[serde(deny_unknown_fields)]
 pub struct RawFusion {
     pub degree: Option<i64>,
+    /// The test hook `"estimated"` (default) or `"level"` (`scene::attitude`).
+    pub lever_arm_attitude: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

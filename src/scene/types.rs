@@ -77,6 +77,9 @@ pub struct Platform {
     pub speed_mps: f64,
     pub altitude_m: f64,
     pub duration_s: f64,
+    /// The APC from the navigation reference point (the IMU) in the body frame `[x, y, z]`,
+    /// m (`platform.lever_arm_m`, default zero; [`super::attitude`]).
+    pub lever_arm_m: [f64; 3],
 }
 
 /// The slant-range window that is recorded and imaged.

@@ -10,11 +10,48 @@ use super::{STREAM_IMU_RANDOM, rng_for};
 use crate::numerics::gauss_markov::{gauss_markov_series, gauss_markov2_series};
 use crate::numerics::sampling::sample_times_s;
 use crate::scene::{ImuConfig, RandomKind};
+use crate::trajectory::attitude::with_attitude_error;
 use crate::trajectory::{Track, TrueTrajectory};
 use rand_distr::{Distribution, StandardNormal};
 
-/// The IMU's positions over the flight, and with the inertial model its attitude errors.
+/// The IMU's positions over the flight, with the inertial model its attitude errors, and
+/// with a true attitude (`[attitude]`) the attitude it reports (roll, pitch, yaw, rad).
+pub(super) struct ImuLog {
+    pub track: Track,
+    pub attitude_error_rad: Option<Vec<[f64; 3]>>,
+    pub attitude_rad: Option<Vec<[f64; 3]>>,
+}
+
+/// The IMU's log (module doc). Its attitude is the truth's turned by the inertial model's
+/// error `δψ` ([`with_attitude_error`]); the polynomial model has no attitude error and
+/// reports the true attitude (an assumption: a position-only error model says nothing of
+/// the gyros, so the lever arm is turned exactly and only the position error remains).
 pub(super) fn simulate(
+    truth: &TrueTrajectory,
+    duration_s: f64,
+    imu: &ImuConfig,
+    seed: u64,
+) -> ImuLog {
+    let (track, attitude_error_rad) = positions(truth, duration_s, imu, seed);
+    let attitude_rad = truth.attitude().map(|a| {
+        let angles = a.sample(&track.t_s);
+        match &attitude_error_rad {
+            None => angles,
+            Some(err) => angles
+                .iter()
+                .zip(err)
+                .map(|(&angle, &e)| with_attitude_error(angle, e))
+                .collect(),
+        }
+    });
+    ImuLog {
+        track,
+        attitude_error_rad,
+        attitude_rad,
+    }
+}
+
+fn positions(
     truth: &TrueTrajectory,
     duration_s: f64,
     imu: &ImuConfig,

@@ -25,6 +25,11 @@
 //!   and gyro biases, scale factors, random walks and the initial attitude error, with gravity
 //!   and Schuler coupling. It replaces `e_sys` and `e_rand` (their keys are then unused); the
 //!   attitude error `δψ(t)` is logged beside the positions.
+//! - **Attitude.** All three sensors measure the navigation reference point (the IMU;
+//!   GEOSTAR's and the altimeter's own lever arms are taken as known and removed), carried as
+//!   [`TrueTrajectory::position_m`]. With `[attitude]` the IMU also reports the body's
+//!   attitude, which the strategies turn the lever arm to the APC with
+//!   ([`crate::scene::attitude`]).
 //! - **GEOSTAR** (Beidou-1 RDSS), at `geostar.rate_hz`, in one of two models
 //!   (`geostar.model`):
 //!   - `position` (default, the paper's simulation): true x and y plus white Gaussian noise of
@@ -70,6 +75,10 @@ pub struct NavLog {
     /// times of `imu`, rad ([`inertial`]). `None` for the polynomial model, and for a log read
     /// back from files (only the positions are written).
     pub imu_attitude_error_rad: Option<Vec<[f64; 3]>>,
+    /// With `[attitude]`: the attitude the IMU reports (roll, pitch, yaw) at the times of
+    /// `imu`, rad: the truth's, turned by `imu_attitude_error_rad` with the inertial model
+    /// ([`imu`] module doc). `None` without attitude; `imu.csv` carries it when present.
+    pub imu_attitude_rad: Option<Vec<[f64; 3]>>,
     pub geostar_t_s: Vec<f64>,
     pub geostar_xy_m: Vec<[f64; 2]>,
     pub altimeter_t_s: Vec<f64>,
@@ -201,7 +210,7 @@ pub fn simulate_with(
     positive("altimeter.rate_hz", alt.rate_hz)?;
     non_negative("altimeter.std_m", alt.std_m)?;
 
-    let (imu_track, imu_attitude_error_rad) = imu::simulate(truth, duration_s, imu, seed);
+    let imu_log = imu::simulate(truth, duration_s, imu, seed);
     let altimeter = altimeter::simulate(truth, duration_s, alt, seed);
     let (geostar_t_s, geostar_xy_m, rdss_log) = geostar::simulate(
         truth,
@@ -213,8 +222,9 @@ pub fn simulate_with(
         seed,
     )?;
     Ok(NavLog {
-        imu: imu_track,
-        imu_attitude_error_rad,
+        imu: imu_log.track,
+        imu_attitude_error_rad: imu_log.attitude_error_rad,
+        imu_attitude_rad: imu_log.attitude_rad,
         geostar_t_s,
         geostar_xy_m,
         altimeter_t_s: altimeter.t_s,

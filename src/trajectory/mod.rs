@@ -23,6 +23,8 @@
 //! ## References
 //! - Gelb (ed.), *Applied Optimal Estimation*, MIT Press 1974, §3.8 (Gauss-Markov processes).
 
+pub mod attitude;
+
 use crate::numerics::gauss_markov::{gauss_markov2_series, gauss_markov2_time_constant_s};
 use crate::numerics::spline::{CubicSpline, SplineError, interpolate_cubic_scalar};
 use crate::scene::MotionModel;
@@ -89,6 +91,29 @@ pub fn nominal_position_m(t_s: f64, speed_mps: f64, altitude_m: f64) -> [f64; 3]
     [speed_mps * t_s, 0.0, altitude_m]
 }
 
+/// A turbulence series over `[0, duration_s]` (module doc): the second-order Gauss-Markov
+/// process drawn from `seed` on its own `stream`, on a grid of `max(200 Hz, 10 / τc)` (capped
+/// at 10 kHz) so that the time constant is resolved, and the cubic spline through it.
+pub(crate) fn turbulence_spline(
+    std: f64,
+    correlation_s: f64,
+    duration_s: f64,
+    seed: u64,
+    stream: u64,
+) -> Result<CubicSpline, TrajectoryError> {
+    // At least 200 Hz, and ten samples per time constant τc so the process is resolved;
+    // the cap bounds memory for pathological correlation times.
+    let tau_c_s = gauss_markov2_time_constant_s(correlation_s);
+    let grid_rate_hz = (10.0 / tau_c_s).clamp(200.0, 10_000.0);
+    let n = (duration_s * grid_rate_hz).ceil() as usize + 1;
+    let dt_s = duration_s / (n - 1) as f64;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(stream);
+    let values = gauss_markov2_series(n, dt_s, std, correlation_s, &mut rng);
+    let t: Vec<f64> = (0..n).map(|i| i as f64 * dt_s).collect();
+    Ok(CubicSpline::new(&t, &values)?)
+}
+
 /// ChaCha8 streams of the true trajectory's random parts, one per axis.
 const STREAM_TURBULENCE: [u64; 3] = [0x7401, 0x7402, 0x7403];
 
@@ -100,6 +125,9 @@ pub struct TrueTrajectory {
     altitude_m: f64,
     duration_s: f64,
     turbulence: [Option<CubicSpline>; 3],
+    /// The body's attitude and the lever arm it turns, when the scene has `[attitude]`
+    /// ([`Self::with_attitude`]).
+    attitude: Option<(attitude::TrueAttitude, [f64; 3])>,
 }
 
 impl TrueTrajectory {
@@ -151,17 +179,13 @@ impl TrueTrajectory {
                     why: "must be finite and positive",
                 });
             }
-            // At least 200 Hz, and ten samples per time constant τc so the process is resolved;
-            // the cap bounds memory for pathological correlation times.
-            let tau_c_s = gauss_markov2_time_constant_s(turb.correlation_s);
-            let grid_rate_hz = (10.0 / tau_c_s).clamp(200.0, 10_000.0);
-            let n = (duration_s * grid_rate_hz).ceil() as usize + 1;
-            let dt_s = duration_s / (n - 1) as f64;
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            rng.set_stream(STREAM_TURBULENCE[axis]);
-            let values = gauss_markov2_series(n, dt_s, turb.std_m, turb.correlation_s, &mut rng);
-            let t: Vec<f64> = (0..n).map(|i| i as f64 * dt_s).collect();
-            turbulence[axis] = Some(CubicSpline::new(&t, &values)?);
+            turbulence[axis] = Some(turbulence_spline(
+                turb.std_m,
+                turb.correlation_s,
+                duration_s,
+                seed,
+                STREAM_TURBULENCE[axis],
+            )?);
         }
         Ok(Self {
             model: model.clone(),
@@ -169,7 +193,25 @@ impl TrueTrajectory {
             altitude_m,
             duration_s,
             turbulence,
+            attitude: None,
         })
+    }
+
+    /// The same reference-point track, with the body's attitude and the lever arm
+    /// `lever_arm_m` (body frame) from the reference point to the APC
+    /// ([`crate::scene::attitude`]).
+    pub fn with_attitude(
+        mut self,
+        attitude: attitude::TrueAttitude,
+        lever_arm_m: [f64; 3],
+    ) -> Self {
+        self.attitude = Some((attitude, lever_arm_m));
+        self
+    }
+
+    /// The true attitude, when the scene has one.
+    pub fn attitude(&self) -> Option<&attitude::TrueAttitude> {
+        self.attitude.as_ref().map(|(a, _)| a)
     }
 
     pub fn speed_mps(&self) -> f64 {
@@ -204,18 +246,43 @@ impl TrueTrajectory {
         d
     }
 
-    /// The true APC position `P(t)`, metres.
+    /// The navigation reference point (the IMU) as the sensors see it, `P_nom(t) + d(t)`,
+    /// metres: carried shifted by the lever arm `+L`, i.e. the APC it would give at zero
+    /// attitude ([`crate::scene::attitude`]). Without attitude it is the APC.
     pub fn position_m(&self, t_s: f64) -> [f64; 3] {
         let nom = nominal_position_m(t_s, self.speed_mps, self.altitude_m);
         let d = self.deviation_m(t_s);
         [nom[0] + d[0], nom[1] + d[1], nom[2] + d[2]]
     }
 
-    /// The true track at the given times.
+    /// The reference point at the given times ([`Self::position_m`]): what the sensors
+    /// measure.
     pub fn sample(&self, t_s: &[f64]) -> Track {
         Track {
             t_s: t_s.to_vec(),
             position_m: t_s.iter().map(|&t| self.position_m(t)).collect(),
+        }
+    }
+
+    /// The true APC, `P_nom(t) + d(t) + (R(t) − I) L`, metres: [`Self::position_m`] plus the
+    /// lever arm turned by the attitude ([`attitude::lever_arm_offset_m`]).
+    pub fn apc_position_m(&self, t_s: f64) -> [f64; 3] {
+        let p = self.position_m(t_s);
+        match &self.attitude {
+            None => p,
+            Some((a, arm)) => {
+                let o = attitude::lever_arm_offset_m(a.angles_rad(t_s), *arm);
+                [p[0] + o[0], p[1] + o[1], p[2] + o[2]]
+            }
+        }
+    }
+
+    /// The true APC track at the given times: what the echo is synthesised along and every
+    /// estimate is scored against.
+    pub fn sample_apc(&self, t_s: &[f64]) -> Track {
+        Track {
+            t_s: t_s.to_vec(),
+            position_m: t_s.iter().map(|&t| self.apc_position_m(t)).collect(),
         }
     }
 }

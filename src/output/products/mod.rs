@@ -263,8 +263,23 @@ pub fn read_track_csv(path: &Path) -> Result<Track, ProductError> {
 
 /// The sensor logs, each at its own rate: `imu.csv` (`t_s,x_m,y_m,z_m`, the IMU's position),
 /// `geostar.csv` (`t_s,x_m,y_m`) and `altimeter.csv` (`t_s,z_m`) in `dir`.
+///
+/// With `[attitude]`, `imu.csv` has three more columns, `roll_rad,pitch_rad,yaw_rad`: the
+/// attitude the IMU reports ([`NavLog::imu_attitude_rad`]); without, it is as before.
 pub fn write_nav_logs(dir: &Path, nav: &NavLog) -> Result<(), OutputError> {
-    write_track_csv(&dir.join(IMU_CSV), &nav.imu)?;
+    match &nav.imu_attitude_rad {
+        None => write_track_csv(&dir.join(IMU_CSV), &nav.imu)?,
+        Some(att) => {
+            let track = &nav.imu;
+            let [x, y, z] = [track.axis(0), track.axis(1), track.axis(2)];
+            let [r, p, yaw] = [0, 1, 2].map(|a| att.iter().map(|v| v[a]).collect::<Vec<f64>>());
+            write_csv(
+                &dir.join(IMU_CSV),
+                &IMU_ATTITUDE_COLUMNS,
+                &[&track.t_s, &x, &y, &z, &r, &p, &yaw],
+            )?
+        }
+    }
     let gx: Vec<f64> = nav.geostar_xy_m.iter().map(|p| p[0]).collect();
     let gy: Vec<f64> = nav.geostar_xy_m.iter().map(|p| p[1]).collect();
     match &nav.rdss {
@@ -300,7 +315,18 @@ pub fn write_nav_logs(dir: &Path, nav: &NavLog) -> Result<(), OutputError> {
 }
 
 pub fn read_nav_logs(dir: &Path) -> Result<NavLog, ProductError> {
-    let imu = read_track_csv(&dir.join(IMU_CSV))?;
+    let imu_path = dir.join(IMU_CSV);
+    let imu = read_track_csv(&imu_path)?;
+    let imu_attitude_rad = if csv_has_column(&imu_path, "roll_rad") {
+        let c = read_csv(&imu_path, &IMU_ATTITUDE_COLUMNS)?;
+        Some(
+            (0..c[0].len())
+                .map(|i| [c[4][i], c[5][i], c[6][i]])
+                .collect(),
+        )
+    } else {
+        None
+    };
     let geostar_path = dir.join(GEOSTAR_CSV);
     let rdss = csv_has_column(&geostar_path, "cov_xx_m2");
     let g = if rdss {
@@ -313,6 +339,7 @@ pub fn read_nav_logs(dir: &Path) -> Result<NavLog, ProductError> {
     Ok(NavLog {
         imu,
         imu_attitude_error_rad: None,
+        imu_attitude_rad,
         geostar_xy_m: (0..n).map(|i| [g[1][i], g[2][i]]).collect(),
         geostar_t_s: g[0].clone(),
         altimeter_t_s: a[0].clone(),
@@ -356,6 +383,16 @@ pub const RAW_JSON: &str = "raw.json";
 pub const RAW_CPHD: &str = "raw.cphd";
 pub const TRUTH_CSV: &str = "truth.csv";
 pub const IMU_CSV: &str = "imu.csv";
+/// `imu.csv`'s columns with `[attitude]` (see [`write_nav_logs`]).
+const IMU_ATTITUDE_COLUMNS: [&str; 7] = [
+    "t_s",
+    "x_m",
+    "y_m",
+    "z_m",
+    "roll_rad",
+    "pitch_rad",
+    "yaw_rad",
+];
 pub const GEOSTAR_CSV: &str = "geostar.csv";
 pub const ALTIMETER_CSV: &str = "altimeter.csv";
 pub const TARGETS_JSON: &str = "targets.json";

@@ -5,12 +5,15 @@
 
 use super::raw::*;
 use super::*;
+mod attitude;
 mod inertial;
 mod motion;
 mod sensors;
 
 use crate::numerics::sampling::sample_count;
 use crate::numerics::window::Window;
+pub use attitude::MAX_LEVER_ARM_M;
+use attitude::{validate_attitude, validate_lever_arm, validate_lever_arm_attitude};
 use motion::validate_motion;
 use sensors::validate_nav;
 pub use sensors::{RDSS_DEFAULT_HEADING_DEG, RDSS_DEFAULT_ORIGIN, RDSS_DEFAULT_RANGE_STD_M};
@@ -157,6 +160,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
             "higher than a geostationary orbit (3.6e7 m): give the altitude in m, e.g. 5000",
         )?,
         duration_s: positive("platform.duration_s", p.duration_s)?,
+        lever_arm_m: validate_lever_arm(p.lever_arm_m.as_deref())?,
     };
     let swath = Swath {
         near_range_m: positive("swath.near_range_m", raw.swath.near_range_m)?,
@@ -237,7 +241,9 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
     // (`Scene::data_grid`), so the pulse-interval and transmit checks use it. When the swath
     // alone would fit, the motion is what to change, and its key is named.
     let motion = validate_motion(raw.motion.as_ref())?;
-    let bound_m = motion.deviation_bound_m();
+    let attitude = validate_attitude(raw.attitude.as_ref())?;
+    // As `Scene::motion_bound_m`: the lever arm's bound adds exactly 0 without attitude.
+    let bound_m = motion.deviation_bound_m() + attitude.lever_arm_bound_m(platform.lever_arm_m);
     if !bound_m.is_finite() {
         return Err(SceneError::new(
             "motion",
@@ -475,8 +481,10 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         noise,
         quality,
         motion,
+        attitude,
         nav,
         fusion_degree,
+        lever_arm_attitude: validate_lever_arm_attitude(raw.fusion.lever_arm_attitude.as_deref())?,
         strategies,
         targets: Vec::new(),
         surfaces: Vec::new(),
