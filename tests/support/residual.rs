@@ -35,7 +35,7 @@ pub fn predicted_azimuth_cut(
     let r_moco = moco_range_m(r0);
     // Residual range error at slow time t: true range change minus the applied correction.
     let residual_m = |time: f64| {
-        let p = truth.position_m(time);
+        let p = truth.apc_position_m(time);
         let n = nominal_position_m(time, v, h);
         (dist(&p, &t.position_m) - dist(&n, &t.position_m)) - moco::los_error_m(&p, &n, r_moco)
     };
