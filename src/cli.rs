@@ -10,7 +10,7 @@ use crate::args::{
 use crate::progress::{Bar, SweepBar};
 use sarmoco::navigation;
 use sarmoco::output::staging::{ClaimError, Staging};
-use sarmoco::output::{navplot, navreport, run_files};
+use sarmoco::output::{attitudeplot, navplot, navreport, run_files};
 use sarmoco::pipeline;
 use sarmoco::scene::{self, Navigation};
 use sarmoco::stages;
@@ -343,6 +343,9 @@ fn nav(args: NavArgs) -> Result<(), Failure> {
     navplot::write_navigation_csv(&out.join("navigation.csv"), &plot).map_err(Failure::runtime)?;
     if !args.no_images {
         navplot::write_navigation_png(&out.join("navigation.png"), &plot)
+            .map_err(Failure::runtime)?;
+        // With `[attitude]` only: the attitude truth against the IMU's.
+        attitudeplot::write_attitude_png(&out.join("attitude.png"), &scene, &first)
             .map_err(Failure::runtime)?;
         if let Some(g) = first.geostar.as_ref().filter(|g| g.model == "rdss") {
             let title = format!(

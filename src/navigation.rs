@@ -21,6 +21,9 @@ use rayon::prelude::*;
 /// at the pulse times, with their RMS errors.
 pub struct Navigated {
     pub truth: Track,
+    /// With `[attitude]`: the true roll, pitch and yaw at the pulse times, rad (each
+    /// estimate's own is `EstimatedTrack::attitude_rad`).
+    pub truth_attitude_rad: Option<Vec<[f64; 3]>>,
     pub estimates: Vec<(Navigation, EstimatedTrack, NavRms)>,
     /// GEOSTAR's fixes against the truth and their predicted 1σ.
     pub geostar: Option<GeostarSummary>,
@@ -40,6 +43,7 @@ pub fn navigate(scene: &Scene, strategies: &[Navigation]) -> Result<Navigated, P
         estimates.push((s, e, rms));
     }
     Ok(Navigated {
+        truth_attitude_rad: truth.attitude().map(|a| a.sample(&pulse_t_s)),
         truth: true_track,
         geostar: pipeline::geostar_summary(scene, nav.as_ref(), &truth),
         estimates,

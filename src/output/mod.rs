@@ -16,6 +16,7 @@
 //! Every file is written to a temporary name in its directory and renamed into place
 //! ([`write_atomic`]), so an interrupted run never leaves a truncated file that looks complete.
 
+pub mod attitudeplot;
 pub mod autofocus_table;
 pub mod cphd;
 pub mod digest;

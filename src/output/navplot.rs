@@ -224,24 +224,24 @@ fn range_of(series: &[&[f64]]) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
-struct Curve<'a> {
-    label: &'a str,
-    values: Vec<f64>,
-    color: RGBColor,
-    width: u32,
+pub(super) struct Curve<'a> {
+    pub label: &'a str,
+    pub values: Vec<f64>,
+    pub color: RGBColor,
+    pub width: u32,
 }
 
 /// A shaded band between two series (the RTS ±1σ), drawn under the curves.
-struct Band<'a> {
+pub(super) struct Band<'a> {
     label: &'a str,
     lower: Vec<f64>,
     upper: Vec<f64>,
     color: RGBColor,
 }
 
-fn draw_panel(
+pub(super) fn draw_panel(
     area: &Area<'_>,
     title: &str,
     y_label: &str,
