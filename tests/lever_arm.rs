@@ -20,7 +20,7 @@ use sarmoco::scene::{self, Scene};
 mod support {
     pub mod runs;
 }
-use support::runs::{focused_deviations, run, targets};
+use support::runs::{assert_deviations_within, focused_deviations, run, targets};
 
 const ROLL_RAD: f64 = 0.017453292519943295;
 const ARM_M: f64 = 1.0;
@@ -120,16 +120,7 @@ fn assert_at_theory(r: &RunResult, strategy: &str) {
             100.0 * irw_az,
             q.peak_loss_db.unwrap()
         );
-        for (what, d) in [("range", irw_rg), ("azimuth", irw_az)] {
-            assert!(
-                d.abs() < 0.02,
-                "{label}: {what} IRW {:+.3} % of theory",
-                100.0 * d
-            );
-        }
-        for (what, d) in [("range", pslr_rg), ("azimuth", pslr_az)] {
-            assert!(d.abs() < 0.5, "{label}: {what} PSLR {d:+.3} dB from theory");
-        }
+        assert_deviations_within(&label, ([irw_rg, irw_az], [pslr_rg, pslr_az]), 0.02, 0.5);
     }
 }
 

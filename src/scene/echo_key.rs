@@ -112,6 +112,7 @@ mod tests {
             "processing.azimuth_window=\"taylor\"",
             "quality.irw_tolerance=0.2",
             "strategies=[\"truth\"]",
+            "fusion.lever_arm_attitude=\"level\"",
         ] {
             assert_eq!(
                 EchoKey::of(&paper_with(&[set])),
@@ -128,6 +129,8 @@ mod tests {
             "motion.cross_track.0.amplitude_m=2.5",
             "targets.0.amplitude=2",
             "processing.range_window=\"taylor\"",
+            "attitude.roll=[{amplitude_rad = 0.01, frequency_hz = 0.5}]",
+            "platform.lever_arm_m=[0.0, 0.0, -1.0]",
         ] {
             assert_ne!(
                 EchoKey::of(&paper_with(&[set])),

@@ -21,7 +21,7 @@
 //! - Groves, *Principles of GNSS, Inertial, and Multisensor Integrated Navigation Systems*,
 //!   2nd ed., Artech House 2013, §2.2 (Euler angles, z-y-x), §5.6, §14.2 (attitude error).
 
-use super::{TrajectoryError, check_finite, turbulence_spline};
+use super::{TrajectoryError, check_finite, check_turbulence, turbulence_spline};
 use crate::numerics::spline::CubicSpline;
 use crate::scene::AttitudeModel;
 
@@ -65,20 +65,13 @@ impl TrueAttitude {
             let Some(turb) = &model.turbulence[axis] else {
                 continue;
             };
-            if !(turb.std_rad.is_finite() && turb.std_rad >= 0.0) {
-                return Err(TrajectoryError::InvalidParameter {
-                    name: format!("attitude.turbulence_std_rad[{axis}]"),
-                    value: turb.std_rad,
-                    why: "must be finite and non-negative",
-                });
-            }
-            if !(turb.correlation_s.is_finite() && turb.correlation_s > 0.0) {
-                return Err(TrajectoryError::InvalidParameter {
-                    name: "attitude.turbulence_correlation_s".into(),
-                    value: turb.correlation_s,
-                    why: "must be finite and positive",
-                });
-            }
+            check_turbulence(
+                (format!("attitude.turbulence_std_rad[{axis}]"), turb.std_rad),
+                (
+                    "attitude.turbulence_correlation_s".into(),
+                    turb.correlation_s,
+                ),
+            )?;
             turbulence[axis] = Some(turbulence_spline(
                 turb.std_rad,
                 turb.correlation_s,
@@ -226,6 +219,33 @@ mod tests {
                 (e[i] - want).abs() < 1e-6,
                 "axis {i}: {} rad, expected {want}",
                 e[i]
+            );
+        }
+    }
+
+    #[test]
+    fn an_attitude_error_is_a_rotation_by_delta_psi() {
+        // Away from level the Euler-angle error is δψ to first order, with a remainder of
+        // order |δψ| (|φ| + |θ| + |ψ|) (the Euler-rate matrix differs from I by the angles),
+        // and the estimate is exactly the rotation exp([δψ×]) R: turning it back by −δψ
+        // gives the truth.
+        let angles = [0.02, -0.01, 0.015];
+        let dpsi = [1e-3, -1e-3, 8.7e-3];
+        let est = with_attitude_error(angles, dpsi);
+        let bound = 9e-3 * 0.045 + 1e-4;
+        for i in 0..3 {
+            let err = est[i] - angles[i];
+            assert!(
+                (err - dpsi[i]).abs() < bound,
+                "axis {i}: error {err} rad, δψ {} rad, bound {bound}",
+                dpsi[i]
+            );
+        }
+        let back = with_attitude_error(est, dpsi.map(|d| -d));
+        for i in 0..3 {
+            assert!(
+                (back[i] - angles[i]).abs() < 1e-15,
+                "axis {i}: {back:?} vs {angles:?}"
             );
         }
     }

@@ -70,6 +70,26 @@ fn check_finite(name: &str, value: f64) -> Result<(), TrajectoryError> {
     }
 }
 
+/// A turbulence's 1σ must be finite and non-negative, its correlation time finite and
+/// positive; each is given with the key it came from.
+fn check_turbulence(std: (String, f64), correlation: (String, f64)) -> Result<(), TrajectoryError> {
+    if !(std.1.is_finite() && std.1 >= 0.0) {
+        return Err(TrajectoryError::InvalidParameter {
+            name: std.0,
+            value: std.1,
+            why: "must be finite and non-negative",
+        });
+    }
+    if !(correlation.1.is_finite() && correlation.1 > 0.0) {
+        return Err(TrajectoryError::InvalidParameter {
+            name: correlation.0,
+            value: correlation.1,
+            why: "must be finite and positive",
+        });
+    }
+    Ok(())
+}
+
 /// Cubic interpolation of a sampled track at arbitrary times, axis by axis (a
 /// not-a-knot spline; [`crate::numerics::spline`] gives the error bounds behind the choice).
 pub fn interpolate_cubic(track: &Track, t_s: &[f64]) -> Result<Track, TrajectoryError> {
@@ -165,20 +185,13 @@ impl TrueTrajectory {
                 continue;
             };
             let name = ["x", "y", "z"][axis];
-            if !(turb.std_m.is_finite() && turb.std_m >= 0.0) {
-                return Err(TrajectoryError::InvalidParameter {
-                    name: format!("motion.turbulence.{name}.std_m"),
-                    value: turb.std_m,
-                    why: "must be finite and non-negative",
-                });
-            }
-            if !(turb.correlation_s.is_finite() && turb.correlation_s > 0.0) {
-                return Err(TrajectoryError::InvalidParameter {
-                    name: format!("motion.turbulence.{name}.correlation_s"),
-                    value: turb.correlation_s,
-                    why: "must be finite and positive",
-                });
-            }
+            check_turbulence(
+                (format!("motion.turbulence.{name}.std_m"), turb.std_m),
+                (
+                    format!("motion.turbulence.{name}.correlation_s"),
+                    turb.correlation_s,
+                ),
+            )?;
             turbulence[axis] = Some(turbulence_spline(
                 turb.std_m,
                 turb.correlation_s,

@@ -45,3 +45,25 @@ pub fn focused_deviations(label: &str, q: &TargetQuality, th: &Theory) -> ([f64;
         ],
     )
 }
+
+/// Asserts deviations from theory (as [`focused_deviations`] returns them) within
+/// `irw_bound` (a fraction) and `pslr_bound_db`, in both axes, naming `label`.
+pub fn assert_deviations_within(
+    label: &str,
+    (irw, pslr): ([f64; 2], [f64; 2]),
+    irw_bound: f64,
+    pslr_bound_db: f64,
+) {
+    for (what, i, p) in [("range", irw[0], pslr[0]), ("azimuth", irw[1], pslr[1])] {
+        assert!(
+            i.abs() < irw_bound,
+            "{label}: {what} IRW {:+.3} % of theory (bound {} %)",
+            100.0 * i,
+            100.0 * irw_bound
+        );
+        assert!(
+            p.abs() < pslr_bound_db,
+            "{label}: {what} PSLR {p:+.3} dB from theory (bound {pslr_bound_db} dB)"
+        );
+    }
+}
