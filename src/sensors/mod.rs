@@ -77,7 +77,7 @@ pub struct NavLog {
     pub imu_attitude_error_rad: Option<Vec<[f64; 3]>>,
     /// With `[attitude]`: the attitude the IMU reports (roll, pitch, yaw) at the times of
     /// `imu`, rad: the truth's, turned by `imu_attitude_error_rad` with the inertial model
-    /// ([`imu`] module doc). `None` without attitude; `imu.csv` carries it when present.
+    /// (the `sensors::imu` module doc). `None` without attitude; `imu.csv` carries it when present.
     pub imu_attitude_rad: Option<Vec<[f64; 3]>>,
     pub geostar_t_s: Vec<f64>,
     pub geostar_xy_m: Vec<[f64; 2]>,
