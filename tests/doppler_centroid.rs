@@ -30,7 +30,7 @@ use std::f64::consts::PI;
 mod support {
     pub mod runs;
 }
-use support::runs::{focused_deviations, run, targets};
+use support::runs::{assert_deviations_within, focused_deviations, run, targets};
 
 fn gaussian(rng: &mut ChaCha8Rng, power: f64) -> Complex64 {
     let (re, im): (f64, f64) = (StandardNormal.sample(rng), StandardNormal.sample(rng));
@@ -324,19 +324,7 @@ fn two_degree_squint_estimate_within_5_hz_and_targets_at_theory() {
             100.0 * irw_rg,
             100.0 * irw_az
         );
-        for (what, d) in [("range", irw_rg), ("azimuth", irw_az)] {
-            assert!(
-                d.abs() < 0.02,
-                "{label}: {what} IRW {:+.3} % (bound 2 %)",
-                100.0 * d
-            );
-        }
-        for (what, d) in [("range", pslr_rg), ("azimuth", pslr_az)] {
-            assert!(
-                d.abs() <= 0.5,
-                "{label}: {what} PSLR {d:+.3} dB (bound 0.5 dB)"
-            );
-        }
+        assert_deviations_within(&label, ([irw_rg, irw_az], [pslr_rg, pslr_az]), 0.02, 0.5);
     }
 }
 

@@ -17,7 +17,7 @@ mod support {
     pub mod runs;
 }
 use support::residual::predicted_azimuth_cut;
-use support::runs::{focused_deviations, run, targets, wrap_deg};
+use support::runs::{assert_deviations_within, focused_deviations, run, targets, wrap_deg};
 
 /// Sidelobes below this are at the focusers' error floors, not the window's (see the module
 /// doc).
@@ -44,19 +44,12 @@ fn assert_at_theory_and_bp(label: &str, r: &RunResult, strategy: &str) {
             q.pslr_azimuth_db.unwrap(),
             q.peak_db.unwrap() - b.peak_db.unwrap(),
         );
-        for (what, d) in [("range", irw_rg), ("azimuth", irw_az)] {
-            assert!(
-                d.abs() < 0.02,
-                "{label} {strategy} {n}: {what} IRW {:+.3} % from theory (bound 2 %)",
-                100.0 * d
-            );
-        }
-        for (what, d) in [("range", pslr_rg), ("azimuth", pslr_az)] {
-            assert!(
-                d.abs() <= 0.3,
-                "{label} {strategy} {n}: {what} PSLR {d:+.3} dB from theory (bound 0.3 dB)"
-            );
-        }
+        assert_deviations_within(
+            &format!("{label} {strategy} {n}"),
+            ([irw_rg, irw_az], [pslr_rg, pslr_az]),
+            0.02,
+            0.3,
+        );
         for (what, d, bp_db) in [
             ("range", bp_pslr_rg, b.pslr_range_db.unwrap()),
             ("azimuth", bp_pslr_az, b.pslr_azimuth_db.unwrap()),

@@ -14,7 +14,7 @@ use sarmoco::scene::{self, Scene};
 mod support {
     pub mod runs;
 }
-use support::runs::{focused_deviations, run, targets, wrap_deg};
+use support::runs::{assert_deviations_within, focused_deviations, run, targets, wrap_deg};
 
 /// The `ideal` scene's radar, platform and swath at `squint_deg`, with its three targets at
 /// the same slant ranges, moved along track so that the squinted main lobe sees each of them
@@ -57,19 +57,12 @@ fn assert_at_theory_and_on_bp(label: &str, r: &RunResult, strategy: &str) {
             q.pslr_azimuth_db.unwrap() - b.pslr_azimuth_db.unwrap(),
             q.peak_db.unwrap() - b.peak_db.unwrap(),
         );
-        for (what, d) in [("range", irw_rg), ("azimuth", irw_az)] {
-            assert!(
-                d.abs() < 0.03,
-                "{label} {strategy} {n}: {what} IRW {:+.3} % from theory (bound 3 %)",
-                100.0 * d
-            );
-        }
-        for (what, d) in [("range", pslr_rg), ("azimuth", pslr_az)] {
-            assert!(
-                d.abs() <= 0.5,
-                "{label} {strategy} {n}: {what} PSLR {d:+.3} dB from theory (bound 0.5 dB)"
-            );
-        }
+        assert_deviations_within(
+            &format!("{label} {strategy} {n}"),
+            ([irw_rg, irw_az], [pslr_rg, pslr_az]),
+            0.03,
+            0.5,
+        );
         if strategy != "truth/bp" {
             assert!(
                 phase.abs() <= 5.0,
