@@ -439,13 +439,15 @@ fn loop_against_f64(path: SimdPath) {
 }
 
 /// The quadratic weight against the table it replaces, on the windows a user may set: where it
-/// is accepted it follows the table within 1.03 · 10⁻⁵ (the acceptance bound, measured at `D/2`, and
-/// the cubic error's ratio of its largest value to that) at every node the
+/// is accepted, built from the small table the loop uses (`QUADRATIC_TABLE` entries), it follows
+/// the large table within 1.03 · 10⁻⁵ (the acceptance bound, measured at `D/2`, and
+/// the cubic error's ratio of its largest value to that) at every node of the large table the
 /// tile's pixels may reach; it is refused where the reach makes its error larger; and it is
 /// accepted at the default scene's reach (`La/λ = 38.6`, a 4 m tile at 10 km), so the fast
 /// loop uses it there.
 #[test]
 fn the_weight_quadratic_follows_the_table_or_is_refused() {
+    use sarmoco::focus::backprojection::fast::QUADRATIC_TABLE;
     use sarmoco::focus::backprojection::fast::weight_quadratic;
     use sarmoco::numerics::window::Window;
     let n = 1usize << 15;
@@ -459,19 +461,22 @@ fn the_weight_quadratic_follows_the_table_or_is_refused() {
     ] {
         let window = Window::parse(spec).unwrap();
         // `W_a(u/2) cos^{3/2} φ` at broadside with La/λ = 38.6 (the default scene's).
-        let table: Vec<f32> = (0..n)
-            .map(|i| {
-                let u = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
-                let sin_phi = u / 38.6;
-                (window.weight(0.5 * u) * (1.0 - sin_phi * sin_phi).powf(0.75)) as f32
-            })
-            .collect();
+        let table_of = |n: usize| -> Vec<f32> {
+            (0..n)
+                .map(|i| {
+                    let u = -1.0 + 2.0 * i as f64 / (n - 1) as f64;
+                    let sin_phi = u / 38.6;
+                    (window.weight(0.5 * u) * (1.0 - sin_phi * sin_phi).powf(0.75)) as f32
+                })
+                .collect()
+        };
+        let (table, small) = (table_of(n), table_of(QUADRATIC_TABLE));
         let scale = 0.5 * (n - 1) as f64;
         let (mut accepted, mut worst) = (0usize, 0.0f64);
         for k in 0..200 {
             let u_c = -0.995 + 0.00995 * k as f64;
             let reach = 38.6 * 2.0 / 10_000.0;
-            let Some([u_e, w0, w1, w2]) = weight_quadratic(&table, u_c, reach) else {
+            let Some([u_e, w0, w1, w2]) = weight_quadratic(&small, u_c, reach) else {
                 continue;
             };
             accepted += 1;
@@ -501,7 +506,7 @@ fn the_weight_quadratic_follows_the_table_or_is_refused() {
         );
         // A reach of a whole lobe: no quadratic follows a window over it.
         assert!(
-            spec == "uniform" || weight_quadratic(&table, 0.3, 0.5).is_none(),
+            spec == "uniform" || weight_quadratic(&small, 0.3, 0.5).is_none(),
             "{spec}: a quadratic accepted over half the lobe"
         );
     }

@@ -59,6 +59,12 @@ pub const TILE_COLS: usize = 16;
 const LANES: usize = 16;
 /// Entries of the fast path's weight table over `u ∈ [−1, 1]`.
 pub const FAST_WEIGHT_TABLE: usize = 1 << 15;
+/// Entries of the table [`weight_quadratic`] reads its nodes from (`Projector`'s
+/// `quadratic_table`). Its entries are exact samples of the weight like the large table's, so
+/// the quadratic and its check need no finer nodes than the tile's reach (about 16 entries
+/// here), and 16 kB stay in the first cache levels beside the pulses' data, where the large
+/// table's 128 kB did not: four reads of it per pulse and tile were 6 % of the loop's time.
+pub const QUADRATIC_TABLE: usize = 1 << 12;
 /// `1.5 · 2²³`: adding and subtracting it rounds an f32 of magnitude below 2²² to an integer
 /// (round to nearest), without a library call.
 const ROUNDER: f32 = 12_582_912.0;
@@ -504,6 +510,15 @@ pub(crate) fn sum(
 }
 
 /// [`sum`] on a given code path.
+///
+/// **Loop order.** A pulse's upsampled window comes from the last-level cache when every tile
+/// runs through all of the region's pulses before the next tile starts (2,083 pulses × the
+/// window is 10 MB on the default chip). The tiles are therefore grouped into units that share
+/// their columns, and so the part of each window they read: one [`TILE_COLS`]-column group,
+/// up to [`TILES_PER_UNIT`] tiles along track. A unit runs over the pulses in blocks of
+/// [`PULSE_BLOCK`], every tile of the unit taking the whole block before the next block, so
+/// that the block's windows stay in L2 while the unit's tiles read them. Each pixel still sums
+/// its pulses in increasing order, so the sums are those of the tile-by-tile order bit for bit.
 pub(crate) fn sum_on(
     path: SimdPath,
     projector: &Projector,
@@ -512,54 +527,67 @@ pub(crate) fn sum_on(
     out: &mut [Complex32],
 ) -> u64 {
     let table = weight_table_f32(projector);
-    let mut tiles = Vec::new();
-    for rows in split(region.rows.len(), TILE_ROWS) {
-        for cols in split(region.cols.len(), TILE_COLS) {
-            tiles.extend(Tile::new(projector, prepared, region, rows.clone(), cols));
+    let row_tiles = split(region.rows.len(), TILE_ROWS);
+    let mut units: Vec<Vec<Tile>> = Vec::new();
+    for cols in split(region.cols.len(), TILE_COLS) {
+        for run in row_tiles.chunks(TILES_PER_UNIT) {
+            let tiles: Vec<Tile> = run
+                .iter()
+                .filter_map(|rows| {
+                    Tile::new(projector, prepared, region, rows.clone(), cols.clone())
+                })
+                .collect();
+            if !tiles.is_empty() {
+                units.push(tiles);
+            }
         }
     }
-    let sums: Vec<(Vec<f32>, Vec<f32>, f64)> = tiles
+    let sums: Vec<Vec<TileSums>> = units
         .par_iter()
-        .map(|tile| tile_sum(path, projector, prepared, tile, &table))
+        .map(|tiles| unit_sums(path, projector, prepared, tiles, &table))
         .collect();
     let width = region.cols.len();
-    let mut pairs = 0u64;
-    for (tile, (re, im, n)) in tiles.iter().zip(sums) {
-        pairs += n as u64;
+    let mut pairs = 0.0f64;
+    for (tile, s) in units.iter().flatten().zip(sums.iter().flatten()) {
+        pairs += s.count.iter().map(|&c| c as f64).sum::<f64>();
         let tile_width = tile.cols.len();
         for (a, k) in tile.rows.clone().enumerate() {
             for (b, j) in tile.cols.clone().enumerate() {
                 let i = a * tile_width + b;
                 let g = prepared.col_scale[j];
                 out[k * width + j] =
-                    Complex32::new((re[i] as f64 * g) as f32, (im[i] as f64 * g) as f32);
+                    Complex32::new((s.re[i] as f64 * g) as f32, (s.im[i] as f64 * g) as f32);
             }
         }
     }
-    pairs
+    pairs as u64
 }
 
-/// One tile's sums over every pulse that may see it: `(re, im, pairs)`.
-fn tile_sum(
+/// Tiles along track per unit of [`sum_on`]: enough to reuse each pulse block many times,
+/// few enough that a region still splits into several units per thread.
+const TILES_PER_UNIT: usize = 8;
+/// Pulses per block of [`sum_on`]: a block's windows over one column group (about 1.3 kB per
+/// pulse at the default grid) stay well inside a 512 kB L2.
+const PULSE_BLOCK: usize = 64;
+
+/// One unit's sums over every pulse that may see its tiles, pulse block by pulse block.
+fn unit_sums(
     path: SimdPath,
     projector: &Projector,
     prepared: &Prepared,
-    tile: &Tile,
+    tiles: &[Tile],
     table: &[f32],
-) -> (Vec<f32>, Vec<f32>, f64) {
-    let mut sums = TileSums::new(tile);
-    add_pulses(
-        path,
-        projector,
-        prepared,
-        tile,
-        0.0,
-        table,
-        prepared.p0..prepared.p1,
-        &mut sums,
-    );
-    let pairs = sums.count.iter().map(|&c| c as f64).sum();
-    (sums.re, sums.im, pairs)
+) -> Vec<TileSums> {
+    let mut sums: Vec<TileSums> = tiles.iter().map(TileSums::new).collect();
+    let mut start = prepared.p0;
+    while start < prepared.p1 {
+        let end = (start + PULSE_BLOCK).min(prepared.p1);
+        for (tile, s) in tiles.iter().zip(&mut sums) {
+            add_pulses(path, projector, prepared, tile, 0.0, table, start..end, s);
+        }
+        start = end;
+    }
+    sums
 }
 
 /// A tile's running sums, one entry per (padded) pixel: `Σ w s e^{j2πt}` and the pulses whose
@@ -639,7 +667,7 @@ pub(crate) fn add_pulses(
             table_scale: 0.5 * (table.len() - 1) as f32,
             range_series: range_series_allowed(rc, tile.half_diagonal_m, cycles_per_m),
             weight_quadratic: weight_quadratic(
-                table,
+                &projector.quadratic_table,
                 projector.u_per_sin * ax / rc - projector.u_centre,
                 projector.u_per_sin
                     * (0.5 * (x_span_m.1 - x_span_m.0) + ax.abs() * tile.half_diagonal_m / rc)

@@ -37,10 +37,13 @@
 //! f64 tile centres, vectorised over pixels); [`focus_reference`] runs the slow exact one
 //! ([`reference`](mod@reference): one pixel-pulse at a time, every range and phase in f64,
 //! libm `sin_cos`), which the tests compare the fast path against. Both share this module's
-//! grid, regions, weights and upsampled data, so they differ only in the sums. On every chip
-//! of `ideal` and `paper` the two differ by −89.8 to −95.9 dB relative L2 (both cubic); the
-//! fast image differs from the linear one of before issue 23 by −48.0 dB, that interpolator's
-//! own error (`tests/backprojection_fast.rs`).
+//! grid, regions and weights, so they differ in the sums and in the range upsampling: the
+//! reference upsamples by the exact transforms, the fast path (and FFBP) by
+//! [`upsample::Upsampler::band_limited`]'s FIR interpolator where the range band allows
+//! (design error −90 dB). On every chip of `ideal`, `paper` and `terrain` the two differ by
+//! −89.6 to −93.5 dB relative L2 (both cubic); the fast image differs from the linear one of
+//! before issue 23 by −48.0 dB, that interpolator's own error
+//! (`tests/backprojection_fast.rs`).
 //!
 //! **Factorised.** [`focus_ffbp`] forms the same grid, regions, weights and scale by fast
 //! factorised backprojection ([`ffbp`]: recursive subaperture merging, azimuth-only
@@ -105,6 +108,7 @@
 use super::range_compression::RangeSpectrum;
 use super::range_doppler::swath_columns;
 use super::{ImageGrid, Slc};
+use crate::numerics::fft::transpose_columns;
 use crate::scene::{BpRegion, C_MPS, Scene};
 use num_complex::Complex32;
 use rayon::prelude::*;
@@ -381,13 +385,17 @@ fn focus_with<'a>(
         ));
     }
     let grid = output_grid(spectrum, scene);
-    let projector = Projector::new(scene, spectrum, track_m, &grid, planner);
+    // The reference keeps the exact transforms of the range upsampling (`upsample`), so that
+    // the comparison with it covers the fast paths' FIR interpolator too.
+    let fir = !matches!(path, Path::Reference(_));
+    let projector = Projector::new(scene, spectrum, track_m, &grid, planner, fir);
     let mut image = vec![Complex32::new(0.0, 0.0); grid.n_az * grid.n_rg];
     let mut pairs = 0u64;
+    let mut recycled = Vec::new();
     for region in regions(scene, &grid, centres) {
         let width = region.cols.len();
         let mut block = vec![Complex32::new(0.0, 0.0); region.rows.len() * width];
-        if let Some(prepared) = projector.prepare(&region) {
+        if let Some(prepared) = projector.prepare(&region, &mut recycled) {
             pairs += match &path {
                 Path::Fast => fast::sum(&projector, &prepared, &region, &mut block),
                 Path::Reference(interpolation) => {
@@ -411,6 +419,29 @@ fn focus_with<'a>(
     Ok((Slc { grid, data: image }, pairs))
 }
 
+/// The largest `|f_s| / n` of the bins flagged in band (`RangeSpectrum::in_band`; the others
+/// are zero): the band [`upsample::Upsampler::band_limited`] designs for.
+fn largest_band(in_band: &[bool]) -> f64 {
+    let n = in_band.len();
+    in_band
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| **b)
+        .map(|(f, _)| {
+            let fs = if f < n / 2 {
+                f as f64
+            } else {
+                n as f64 - f as f64
+            };
+            fs / n as f64
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Pulses per worker task of [`Projector::prepare`]: the spectra of a block are transposed
+/// together (the column-major data's blocks, `numerics::fft::BLOCK_ROWS`).
+const PREPARE_PULSES: usize = crate::numerics::fft::BLOCK_ROWS;
+
 /// Everything one pixel-pulse sum needs, computed once per image.
 pub(crate) struct Projector<'a> {
     spectrum: &'a RangeSpectrum,
@@ -431,6 +462,8 @@ pub(crate) struct Projector<'a> {
     fast_time_start_s: f64,
     /// `W_a(u/2) cos^{3/2} φ` at `u = −1 + 2 i / (WEIGHT_TABLE − 1)`.
     weights: Vec<f64>,
+    /// The weight at [`fast::QUADRATIC_TABLE`] points, for [`fast::weight_quadratic`].
+    pub(crate) quadratic_table: Vec<f32>,
     /// Half the along-track span a pixel at the far edge is seen over, with a margin.
     pub(crate) half_aperture_m: f64,
     speed_mps: f64,
@@ -471,8 +504,20 @@ impl<'a> Projector<'a> {
         track_m: &'a [[f64; 3]],
         grid: &ImageGrid,
         planner: &mut FftPlanner<f32>,
+        fir: bool,
     ) -> Self {
         let lambda = scene.radar.wavelength_m();
+        let n_rg = spectrum.grid.n_rg;
+        let upsampler = if fir {
+            upsample::Upsampler::band_limited(
+                n_rg,
+                UPSAMPLE,
+                largest_band(&spectrum.in_band),
+                planner,
+            )
+        } else {
+            upsample::Upsampler::new(n_rg, UPSAMPLE, planner)
+        };
         let la = scene.radar.antenna_length_m;
         let window = scene.processing.azimuth_window.clone();
         let mut projector = Self {
@@ -487,6 +532,7 @@ impl<'a> Projector<'a> {
             upsampled_rate_hz: spectrum.grid.sample_rate_hz * UPSAMPLE as f64,
             fast_time_start_s: spectrum.grid.fast_time_start_s,
             weights: Vec::new(),
+            quadratic_table: Vec::new(),
             // The estimated track may sit metres off the nominal one: 2 % and 20 m of margin
             // on the nominal half-aperture; the |u| ≤ 1 test per pulse is the exact limit.
             half_aperture_m: 1.02
@@ -498,10 +544,15 @@ impl<'a> Projector<'a> {
             prf_hz: spectrum.grid.prf_hz,
             wavelength_m: lambda,
             window,
-            upsampler: upsample::Upsampler::new(spectrum.grid.n_rg, UPSAMPLE, planner),
+            upsampler,
             dem: &scene.processing.dem,
         };
         projector.weights = projector.weight_table(WEIGHT_TABLE);
+        projector.quadratic_table = projector
+            .weight_table(fast::QUADRATIC_TABLE)
+            .into_iter()
+            .map(|w| w as f32)
+            .collect();
         projector.leads_m = if scene.radar.squint_deg == 0.0 {
             (-projector.half_aperture_m, projector.half_aperture_m)
         } else {
@@ -573,8 +624,9 @@ impl<'a> Projector<'a> {
     }
 
     /// The pulses that may see `region`, upsampled over the fast-time window its pixels need;
-    /// `None` when no pulse or no sample does.
-    fn prepare(&self, region: &Region) -> Option<Prepared> {
+    /// `None` when no pulse or no sample does. `recycled` is a previous region's
+    /// [`Prepared::pulses`], whose allocation is reused (left empty).
+    fn prepare(&self, region: &Region, recycled: &mut Vec<Complex32>) -> Option<Prepared> {
         let (x0, x1) = (self.x_m(region.rows.start), self.x_m(region.rows.end - 1));
         let ground: Vec<Option<f64>> = region
             .cols
@@ -626,17 +678,31 @@ impl<'a> Projector<'a> {
         }
         let window_len = s_hi - s_lo;
 
-        // Upsampled compressed pulses p0..p1, the window s_lo..s_hi of each.
-        let n_rg = self.spectrum.grid.n_rg;
-        let spectra = self.spectrum.pulses(p0..p1);
-        let mut pulses = vec![Complex32::new(0.0, 0.0); (p1 - p0) * window_len];
-        pulses.par_chunks_mut(window_len).enumerate().for_each_init(
-            || self.upsampler.scratch(),
-            |work, (i, dst)| {
-                self.upsampler
-                    .window(&spectra[i * n_rg..(i + 1) * n_rg], s_lo, dst, work);
-            },
-        );
+        // Upsampled compressed pulses p0..p1, the window s_lo..s_hi of each. The spectra are
+        // transposed out of the column-major data a block of pulses at a time, into a buffer
+        // each worker keeps, rather than all at once: the whole region's spectra would be a
+        // fresh array larger than the upsampled windows (24 MB on the default chip), whose
+        // pages the kernel must clear. The windows' own array is the previous region's, reused.
+        let (n_rg, n_az) = (self.spectrum.grid.n_rg, self.spectrum.grid.n_az);
+        let mut pulses = std::mem::take(recycled);
+        pulses.clear();
+        pulses.resize((p1 - p0) * window_len, Complex32::new(0.0, 0.0));
+        pulses
+            .par_chunks_mut(PREPARE_PULSES * window_len)
+            .enumerate()
+            .for_each_init(
+                || (self.upsampler.scratch(), Vec::new()),
+                |(work, rows), (b, dst)| {
+                    let q0 = p0 + b * PREPARE_PULSES;
+                    let q1 = q0 + dst.len() / window_len;
+                    rows.resize((q1 - q0) * n_rg, Complex32::new(0.0, 0.0));
+                    transpose_columns(&self.spectrum.data, rows, n_rg, n_az, q0..q1);
+                    for (i, d) in dst.chunks_mut(window_len).enumerate() {
+                        self.upsampler
+                            .window(&rows[i * n_rg..(i + 1) * n_rg], s_lo, d, work);
+                    }
+                },
+            );
         let col_scale = region
             .cols
             .clone()

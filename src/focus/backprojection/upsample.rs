@@ -15,7 +15,26 @@
 //!   in the first cache level, need no zeros, and write only the window's samples. The ramps
 //!   are formed once, in f64. Test `the_polyphase_window_matches_the_long_transform` compares the
 //!   two.
+//! - **Band-limited spectra** ([`Upsampler::band_limited`]): the range filter leaves every bin
+//!   outside `|f| ≤ B/2` zero (`RangeSpectrum::in_band`), and at the default `fs/B = 1.2` the
+//!   band fills only `P = B/(2 fs) = 0.417` of the sample rate. The window is then formed from
+//!   the pulse at its own rate, one `n`-point inverse FFT, by an FIR interpolator per phase: the
+//!   Kaiser-windowed sinc `h_a(i) = sinc(a − i) I₀(β sqrt(1 − ((a − i)/(T/2))²)) / I₀(β)` of
+//!   `T` taps `i = −T/2 + 1 … T/2` at the fractions `a = k/U`, each phase normalised to unit DC
+//!   gain, the samples taken periodically (the long transform's output is periodic in `n`).
+//!   The ideal low-pass is the sinc's (cut-off at half the sample rate); the transition band
+//!   `P … 1 − P` holds no signal and no image, so the only error is the window's passband
+//!   ripple and stop-band leakage, which Kaiser's design formula (Oppenheim and Schafer,
+//!   eq. 7.63) puts at `A = 14.36 (1 − 2P)(T − 1) + 7.95` dB below the signal, with
+//!   `β = 0.1102 (A − 8.7)`. [`Upsampler::band_limited`] takes the smallest `T`, a multiple of
+//!   4, with `A ≥` [`FIR_ATTENUATION_DB`] (36 taps at the default band), and keeps the
+//!   transforms where `P` exceeds [`FIR_MAX_BAND`]. Cost: one transform of `n` and `(U − 1) T`
+//!   multiply-adds per window sample, against `U` transforms; at the default chip's window
+//!   (about a tenth of the pulse) a fifth of the time. Test
+//!   `the_fir_window_matches_the_long_transform_within_the_design_error` measures the error on
+//!   band-limited noise against the long transform.
 
+use crate::numerics::window::bessel_i0;
 use num_complex::Complex32;
 use rustfft::{Fft, FftPlanner};
 use std::f64::consts::TAU;
@@ -50,20 +69,78 @@ fn pad_spectrum(row: &[Complex32], padded: &mut [Complex32]) {
     padded[m - (n - half)..].copy_from_slice(&row[half..]);
 }
 
+/// The attenuation the FIR interpolator is designed for (module doc), dB.
+pub const FIR_ATTENUATION_DB: f64 = 90.0;
+/// The widest band `P = max|f| / fs` the FIR interpolator is used for: above it the
+/// transition band narrows and the taps grow past the transforms' cost.
+pub const FIR_MAX_BAND: f64 = 0.45;
+/// The most taps per phase (module doc).
+const FIR_MAX_TAPS: usize = 64;
+
 /// The window `s_lo..s_lo + len` of [`upsample_pulse`]'s output, by `factor` transforms of
-/// `n` points (module doc).
+/// `n` points, or for band-limited spectra by one transform and an FIR interpolator (module
+/// doc).
 pub struct Upsampler {
     n: usize,
     factor: usize,
     ifft: Arc<dyn Fft<f32>>,
     /// `[k][f]`: `e^{j2π f_s k / (U n)}`, `k = 1..U` (phase 0 needs none).
     ramps: Vec<Complex32>,
+    /// The FIR interpolator of a band-limited spectrum, if any.
+    fir: Option<Fir>,
 }
 
-/// What one thread needs to run an [`Upsampler`]: a transform buffer and its scratch.
+/// `T` taps per phase `k = 1..U`: `taps[(k − 1) T + t] = h_{k/U}(t − T/2 + 1)` (module doc).
+struct Fir {
+    taps_per_phase: usize,
+    taps: Vec<f32>,
+}
+
+impl Fir {
+    /// The design for spectra whose largest `|f| / fs` is `band` (module doc); `None` where the
+    /// band is too wide.
+    fn design(band: f64, factor: usize) -> Option<Self> {
+        if !(band.is_finite() && band > 0.0 && band <= FIR_MAX_BAND) {
+            return None;
+        }
+        let per_tap_db = 14.36 * (1.0 - 2.0 * band);
+        let needed = ((FIR_ATTENUATION_DB - 7.95) / per_tap_db + 1.0).ceil() as usize;
+        let taps_per_phase = needed.div_ceil(4) * 4;
+        if taps_per_phase > FIR_MAX_TAPS {
+            return None;
+        }
+        let attenuation_db = per_tap_db * (taps_per_phase - 1) as f64 + 7.95;
+        let beta = 0.1102 * (attenuation_db - 8.7);
+        let half = (taps_per_phase / 2) as f64;
+        let mut taps = Vec::with_capacity((factor - 1) * taps_per_phase);
+        for k in 1..factor {
+            let a = k as f64 / factor as f64;
+            let phase: Vec<f64> = (0..taps_per_phase)
+                .map(|t| {
+                    let x = a - (t as f64 - half + 1.0);
+                    let arg = (1.0 - (x / half).powi(2)).max(0.0).sqrt();
+                    crate::numerics::sinc::sinc(x) * bessel_i0(beta * arg) / bessel_i0(beta)
+                })
+                .collect();
+            let dc: f64 = phase.iter().sum();
+            taps.extend(phase.iter().map(|h| (h / dc) as f32));
+        }
+        Some(Self {
+            taps_per_phase,
+            taps,
+        })
+    }
+}
+
+/// What one thread needs to run an [`Upsampler`]: a transform buffer and its scratch, and
+/// the FIR interpolator's real and imaginary samples and sums.
 pub struct UpsampleScratch {
     buf: Vec<Complex32>,
     scratch: Vec<Complex32>,
+    x_re: Vec<f32>,
+    x_im: Vec<f32>,
+    acc_re: Vec<f32>,
+    acc_im: Vec<f32>,
 }
 
 impl Upsampler {
@@ -88,7 +165,21 @@ impl Upsampler {
             factor,
             ifft: planner.plan_fft_inverse(n),
             ramps,
+            fir: None,
         }
+    }
+
+    /// For spectra of `n` bins every one of whose non-zero bins has `|f_s| / n ≤ band`: the FIR
+    /// interpolator where the band allows it (module doc), else [`Self::new`]'s transforms.
+    pub fn band_limited(n: usize, factor: usize, band: f64, planner: &mut FftPlanner<f32>) -> Self {
+        let mut up = Self::new(n, factor, planner);
+        up.fir = Fir::design(band, factor);
+        up
+    }
+
+    /// The FIR interpolator's taps per phase, if it is used (module doc).
+    pub fn fir_taps(&self) -> Option<usize> {
+        self.fir.as_ref().map(|f| f.taps_per_phase)
     }
 
     /// A buffer set for [`Self::window`].
@@ -96,6 +187,10 @@ impl Upsampler {
         UpsampleScratch {
             buf: vec![Complex32::new(0.0, 0.0); self.n],
             scratch: vec![Complex32::new(0.0, 0.0); self.ifft.get_inplace_scratch_len()],
+            x_re: Vec::new(),
+            x_im: Vec::new(),
+            acc_re: Vec::new(),
+            acc_im: Vec::new(),
         }
     }
 
@@ -117,6 +212,10 @@ impl Upsampler {
             n * u
         );
         if dst.is_empty() {
+            return;
+        }
+        if let Some(fir) = &self.fir {
+            self.window_fir(fir, spectrum_row, s_lo, dst, work);
             return;
         }
         let scale = 1.0 / n as f32;
@@ -142,6 +241,115 @@ impl Upsampler {
                 dst[u * m + k - s_lo] = work.buf[m] * scale;
             }
         }
+    }
+}
+
+impl Upsampler {
+    /// [`Self::window`] by the FIR interpolator (module doc).
+    fn window_fir(
+        &self,
+        fir: &Fir,
+        spectrum_row: &[Complex32],
+        s_lo: usize,
+        dst: &mut [Complex32],
+        work: &mut UpsampleScratch,
+    ) {
+        let (n, u, taps) = (self.n, self.factor, fir.taps_per_phase);
+        work.buf.copy_from_slice(spectrum_row);
+        self.ifft
+            .process_with_scratch(&mut work.buf, &mut work.scratch);
+        let scale = 1.0 / n as f32;
+        let s_hi = s_lo + dst.len();
+        // Output j = U m + k reads samples m − T/2 + 1 … m + T/2: the window's base samples
+        // m_lo..=m_hi and T − 1 more, taken periodically.
+        let (m_lo, m_hi) = (s_lo / u, (s_hi - 1) / u);
+        let count = m_hi - m_lo + 1;
+        let len = count + taps - 1;
+        let first = m_lo as isize - (taps / 2) as isize + 1;
+        work.x_re.clear();
+        work.x_im.clear();
+        for q in 0..len as isize {
+            let s = work.buf[(first + q).rem_euclid(n as isize) as usize] * scale;
+            work.x_re.push(s.re);
+            work.x_im.push(s.im);
+        }
+        let centre = taps / 2 - 1;
+        for q in 0..count {
+            let j = u * (m_lo + q);
+            if j >= s_lo && j < s_hi {
+                dst[j - s_lo] = Complex32::new(work.x_re[q + centre], work.x_im[q + centre]);
+            }
+        }
+        work.acc_re.resize(count, 0.0);
+        work.acc_im.resize(count, 0.0);
+        for k in 1..u {
+            let h = &fir.taps[(k - 1) * taps..k * taps];
+            work.acc_re.iter_mut().for_each(|a| *a = 0.0);
+            work.acc_im.iter_mut().for_each(|a| *a = 0.0);
+            fir_sums(
+                h,
+                &work.x_re,
+                &work.x_im,
+                &mut work.acc_re,
+                &mut work.acc_im,
+            );
+            for q in 0..count {
+                let j = u * (m_lo + q) + k;
+                if j >= s_lo && j < s_hi {
+                    dst[j - s_lo] = Complex32::new(work.acc_re[q], work.acc_im[q]);
+                }
+            }
+        }
+    }
+}
+
+/// `acc[q] += Σ_t h[t] x[q + t]` for the real and imaginary parts: on AVX2 where the CPU has
+/// it, else portable; the same operations in the same order either way, so the same bits.
+fn fir_sums(h: &[f32], x_re: &[f32], x_im: &[f32], acc_re: &mut [f32], acc_im: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        unsafe { fir_sums_avx2(h, x_re, x_im, acc_re, acc_im) };
+        return;
+    }
+    fir_sums_portable(h, x_re, x_im, acc_re, acc_im);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn fir_sums_avx2(h: &[f32], x_re: &[f32], x_im: &[f32], acc_re: &mut [f32], acc_im: &mut [f32]) {
+    fir_sums_portable(h, x_re, x_im, acc_re, acc_im);
+}
+
+/// Four taps per sweep over the sums, so that each sum is loaded and stored once per four
+/// taps; the loops over `q` have no bounds check, so LLVM vectorises them.
+#[inline(always)]
+fn fir_sums_portable(
+    h: &[f32],
+    x_re: &[f32],
+    x_im: &[f32],
+    acc_re: &mut [f32],
+    acc_im: &mut [f32],
+) {
+    let count = acc_re.len();
+    assert!(h.len().is_multiple_of(4) && x_re.len() >= count + h.len() - 1);
+    assert!(x_im.len() == x_re.len() && acc_im.len() == count);
+    for (t, w) in h.chunks_exact(4).enumerate() {
+        let t = 4 * t;
+        let (w0, w1, w2, w3) = (w[0], w[1], w[2], w[3]);
+        let sweep = |x: &[f32], acc: &mut [f32]| {
+            let (x0, x1, x2, x3) = (
+                &x[t..t + count],
+                &x[t + 1..t + 1 + count],
+                &x[t + 2..t + 2 + count],
+                &x[t + 3..t + 3 + count],
+            );
+            for ((((a, &a0), &a1), &a2), &a3) in acc.iter_mut().zip(x0).zip(x1).zip(x2).zip(x3) {
+                *a += (w0 * a0 + w1 * a1) + (w2 * a2 + w3 * a3);
+            }
+        };
+        sweep(x_re, acc_re);
+        sweep(x_im, acc_im);
     }
 }
 
@@ -185,5 +393,75 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The FIR window against the long transform on band-limited noise (every bin with
+    /// `|f_s| > P n` zero, `P = 150/360` as at the default `B` and `fs`, the rest
+    /// pseudo-random), windows at the start (wrapping), the middle and the end: the RMS error
+    /// within Kaiser's design ripple `10^(−A/20)` of the RMS sample (module doc), the worst
+    /// within four times it.
+    #[test]
+    fn the_fir_window_matches_the_long_transform_within_the_design_error() {
+        let mut planner = FftPlanner::new();
+        let band = 150.0 / 360.0;
+        for n in [1440usize, 1001] {
+            let mut state = 0x2545_f491_4f6c_dd1du64;
+            let mut next = || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 40) as f32 / (1u64 << 24) as f32 - 0.5
+            };
+            let row: Vec<Complex32> = (0..n)
+                .map(|f| {
+                    let fs = if f < n / 2 {
+                        f as f64
+                    } else {
+                        f as f64 - n as f64
+                    };
+                    let (re, im) = (next(), next());
+                    if fs.abs() <= band * n as f64 {
+                        Complex32::new(re, im)
+                    } else {
+                        Complex32::new(0.0, 0.0)
+                    }
+                })
+                .collect();
+            let full = upsample_pulse(&row, 8, &mut planner);
+            let rms =
+                (full.iter().map(|s| s.norm_sqr() as f64).sum::<f64>() / full.len() as f64).sqrt();
+            let up = Upsampler::band_limited(n, 8, band, &mut planner);
+            let taps = up
+                .fir_taps()
+                .expect("the default band takes the FIR interpolator");
+            let attenuation_db = 14.36 * (1.0 - 2.0 * band) * (taps - 1) as f64 + 7.95;
+            let ripple = 10f64.powf(-attenuation_db / 20.0);
+            let mut work = up.scratch();
+            for (s_lo, len) in [(0, 797), (3 * n + 5, 1203), (8 * n - 333, 333), (17, 1)] {
+                let mut dst = vec![Complex32::new(f32::NAN, 0.0); len];
+                up.window(&row, s_lo, &mut dst, &mut work);
+                let errors: Vec<f64> = dst
+                    .iter()
+                    .zip(&full[s_lo..s_lo + len])
+                    .map(|(a, b)| (a - b).norm() as f64)
+                    .collect();
+                let err_rms = (errors.iter().map(|e| e * e).sum::<f64>() / len as f64).sqrt() / rms;
+                let worst = errors.iter().copied().fold(0.0, f64::max) / rms;
+                eprintln!(
+                    "n {n}, {taps} taps, window {s_lo}+{len}: RMS error {err_rms:.2e}, worst \
+                     {worst:.2e} of the RMS sample (design ripple {ripple:.2e})"
+                );
+                assert!(
+                    err_rms <= ripple && worst <= 4.0 * ripple,
+                    "n {n}, window {s_lo}+{len}: RMS error {err_rms:.3e}, worst {worst:.3e}, \
+                     design ripple {ripple:.3e}"
+                );
+            }
+        }
+        // Too wide a band keeps the transforms.
+        assert_eq!(
+            Upsampler::band_limited(1440, 8, 0.49, &mut planner).fir_taps(),
+            None
+        );
     }
 }
