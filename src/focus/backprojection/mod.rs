@@ -410,6 +410,7 @@ fn focus_with<'a>(
                     &mut block,
                 ),
             };
+            recycled = prepared.pulses;
         }
         for (i, k) in region.rows.clone().enumerate() {
             let start = k * grid.n_rg + region.cols.start;
@@ -682,11 +683,16 @@ impl<'a> Projector<'a> {
         // transposed out of the column-major data a block of pulses at a time, into a buffer
         // each worker keeps, rather than all at once: the whole region's spectra would be a
         // fresh array larger than the upsampled windows (24 MB on the default chip), whose
-        // pages the kernel must clear. The windows' own array is the previous region's, reused.
+        // pages the kernel must clear. The windows' own array is the previous region's where
+        // it is large enough: the upsampler writes every sample, so it is not cleared first.
         let (n_rg, n_az) = (self.spectrum.grid.n_rg, self.spectrum.grid.n_az);
+        let len = (p1 - p0) * window_len;
         let mut pulses = std::mem::take(recycled);
-        pulses.clear();
-        pulses.resize((p1 - p0) * window_len, Complex32::new(0.0, 0.0));
+        if pulses.capacity() >= len {
+            pulses.resize(len, Complex32::new(0.0, 0.0));
+        } else {
+            pulses = vec![Complex32::new(0.0, 0.0); len];
+        }
         pulses
             .par_chunks_mut(PREPARE_PULSES * window_len)
             .enumerate()
