@@ -18,6 +18,22 @@
 //! `R0` is at beam centre `R0 tan θ_sq` before its zero-Doppler point, at slant range
 //! `R0 / cos θ_sq`; the raw window is widened for it (`Scene::recorded_range_m`).
 //!
+//! **Body-fixed antenna** (`radar.antenna_steering = "body"`): the antenna's length axis is
+//! the body's x axis turned by the **true** attitude at each pulse, `â(t) = R(t) x̂ = (cos θ
+//! cos ψ, cos θ sin ψ, −sin θ)` (`trajectory::attitude::body_x_axis`), and the pattern is
+//! taken about it:
+//!
+//! `u = (La/λ) (ŝ · â(t) − sin θ_sq)`, `ŝ = (T − P(t)) / R` the unit line of sight APC → target,
+//!
+//! i.e. `ŝ · â = (dx a_x + dy a_y + dz a_z) / R`. At zero attitude `â = (1, 0, 0)` and
+//! `ŝ · â = dx / R = sin φ`: the expression above, bit for bit (`dx·1 + dy·0 + dz·0 = dx`
+//! exactly), and the zero-Doppler path never forms it at all. A constant yaw ψ (no pitch) at
+//! look angle θ_l (`sin θ_l = sqrt(1 − (H/R)²)` on flat ground) puts the beam centre
+//! (`ŝ · â = sin θ_sq = 0`) at `ŝ_x cos ψ + ŝ_y sin ψ = 0` with `ŝ_x² + ŝ_y² = sin² θ_l`, so
+//! `ŝ_x = −sin ψ sin θ_l` exactly: the centroid `−2 v sin ψ sin θ_l / λ` depends on range, and
+//! is not `2 v sin ψ / λ` (that is the centroid of a mounting squint ψ, a rotation in the slant
+//! plane). A pitch θ gives `ŝ_x = sin θ cos θ_l` to first order (nose down looks back).
+//!
 //! Two paths produce the same samples:
 //! - [`direct`]: the reference. It visits every sample of every pulse for every target and
 //!   evaluates the phase from scratch with f64 `sin_cos`. Slow and obviously right.
@@ -57,17 +73,33 @@ struct EchoTarget {
     amplitude: f64,
 }
 
+/// The antenna's length axis `â` at each pulse, unit vectors in the local frame, for a
+/// body-fixed antenna (module doc, "Body-fixed antenna"); `None` is the zero-Doppler antenna,
+/// `â = x̂` whatever the attitude.
+pub type AntennaAxes<'a> = Option<&'a [[f64; 3]]>;
+
 /// Geometry of one pulse–target pair: the amplitude `σ G(u)`, the delay `2R/c` and the carrier
-/// phase `−4π f0 R / c`. `None` when the target is outside the main lobe.
+/// phase `−4π f0 R / c`. `None` when the target is outside the main lobe. `axis` is the
+/// body-fixed antenna's `â` at the pulse (`None`: zero-Doppler steering).
 #[inline]
-fn pulse_target(scene: &Scene, apc_m: &[f64; 3], target: &EchoTarget) -> Option<(f64, f64, f64)> {
+fn pulse_target(
+    scene: &Scene,
+    apc_m: &[f64; 3],
+    axis: Option<&[f64; 3]>,
+    target: &EchoTarget,
+) -> Option<(f64, f64, f64)> {
     let dx = target.position_m[0] - apc_m[0];
     let dy = target.position_m[1] - apc_m[1];
     let dz = target.position_m[2] - apc_m[2];
     let range_m = (dx * dx + dy * dy + dz * dz).sqrt();
     // Off the (squinted) beam centre in sine space: `sin θ_sq` is exactly 0 at broadside, so
-    // there the expression is the broadside one bit for bit.
-    let u = scene.radar.antenna_length_m * (dx / range_m - scene.radar.squint_sin())
+    // there the expression is the broadside one bit for bit. A body-fixed antenna takes the
+    // line of sight's cosine to its turned axis, `ŝ · â`, in place of `dx / R`.
+    let along_axis = match axis {
+        None => dx / range_m,
+        Some(a) => (dx * a[0] + dy * a[1] + dz * a[2]) / range_m,
+    };
+    let u = scene.radar.antenna_length_m * (along_axis - scene.radar.squint_sin())
         / scene.radar.wavelength_m();
     if u.abs() > 1.0 {
         return None;
@@ -90,7 +122,7 @@ fn echo_targets(scene: &Scene) -> Vec<EchoTarget> {
         .collect()
 }
 
-fn check_track(scene: &Scene, grid: &DataGrid, apc_m: &[[f64; 3]]) {
+fn check_track(scene: &Scene, grid: &DataGrid, apc_m: &[[f64; 3]], axes: AntennaAxes) {
     assert_eq!(
         apc_m.len(),
         grid.n_az,
@@ -98,6 +130,15 @@ fn check_track(scene: &Scene, grid: &DataGrid, apc_m: &[[f64; 3]]) {
         apc_m.len(),
         grid.n_az
     );
+    if let Some(axes) = axes {
+        assert_eq!(
+            axes.len(),
+            grid.n_az,
+            "echo: {} antenna axes for {} pulses",
+            axes.len(),
+            grid.n_az
+        );
+    }
     debug_assert!(scene.targets.iter().all(|t| t.amplitude.is_finite()));
 }
 
@@ -108,10 +149,16 @@ fn fast_time_s(grid: &DataGrid, j: usize) -> f64 {
 }
 
 /// The slow reference: every target into every sample, the phase computed from scratch.
-/// `apc_m[k]` is the true antenna position at pulse `k`.
+/// `apc_m[k]` is the true antenna position at pulse `k`; the zero-Doppler antenna.
 pub fn direct(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
+    direct_pointed(scene, apc_m, None)
+}
+
+/// [`direct`] with the antenna's axis `axes[k]` at pulse `k` (module doc, "Body-fixed
+/// antenna"; `None`: zero-Doppler steering).
+pub fn direct_pointed(scene: &Scene, apc_m: &[[f64; 3]], axes: AntennaAxes) -> RawEcho {
     let grid = scene.data_grid();
-    check_track(scene, &grid, apc_m);
+    check_track(scene, &grid, apc_m, axes);
     let targets = echo_targets(scene);
     let kr = scene.radar.chirp_rate_hz_per_s();
     let half_tp = 0.5 * scene.radar.pulse_len_s;
@@ -120,7 +167,9 @@ pub fn direct(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
         .enumerate()
         .for_each(|(k, row)| {
             for target in &targets {
-                let Some((amp, delay_s, carrier_rad)) = pulse_target(scene, &apc_m[k], target)
+                let axis = axes.map(|a| &a[k]);
+                let Some((amp, delay_s, carrier_rad)) =
+                    pulse_target(scene, &apc_m[k], axis, target)
                 else {
                     continue;
                 };
@@ -141,8 +190,14 @@ pub fn direct(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
 /// The fast path, used by the pipeline: same samples as [`direct`], by phase recurrence over
 /// the samples under each pulse only.
 pub fn synthesize(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
+    synthesize_pointed(scene, apc_m, None)
+}
+
+/// [`synthesize`] with the antenna's axis `axes[k]` at pulse `k` (the same samples as
+/// [`direct_pointed`]).
+pub fn synthesize_pointed(scene: &Scene, apc_m: &[[f64; 3]], axes: AntennaAxes) -> RawEcho {
     let grid = scene.data_grid();
-    check_track(scene, &grid, apc_m);
+    check_track(scene, &grid, apc_m, axes);
     let targets = echo_targets(scene);
     let kr = scene.radar.chirp_rate_hz_per_s();
     let half_tp = 0.5 * scene.radar.pulse_len_s;
@@ -154,7 +209,9 @@ pub fn synthesize(scene: &Scene, apc_m: &[[f64; 3]]) -> RawEcho {
         |acc, (k, row)| {
             acc.iter_mut().for_each(|a| *a = Complex::new(0.0, 0.0));
             for target in &targets {
-                let Some((amp, delay_s, carrier_rad)) = pulse_target(scene, &apc_m[k], target)
+                let axis = axes.map(|a| &a[k]);
+                let Some((amp, delay_s, carrier_rad)) =
+                    pulse_target(scene, &apc_m[k], axis, target)
                 else {
                     continue;
                 };

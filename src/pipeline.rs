@@ -45,7 +45,7 @@ pub use buffers::RunBuffers;
 pub use image::{chip_centres, form_image};
 pub use motion::{
     attitude_error, check_motion_bound, draw_true_motion, geostar_summary, navigation_error,
-    true_motion,
+    true_antenna_axes, true_motion,
 };
 pub use targets::{expected_targets, quality_config, score};
 
@@ -219,7 +219,8 @@ pub fn synthesize_raw(scene: &Scene, true_track: &Track) -> RawEcho {
         let sorted = extended::sorted_scatterers(scene);
         return extended::echo_along(scene, true_track, &sorted, true).0;
     }
-    let mut raw = echo::synthesize(scene, &true_track.position_m);
+    let axes = true_antenna_axes(scene, &true_track.t_s);
+    let mut raw = echo::synthesize_pointed(scene, &true_track.position_m, axes.as_deref());
     // The autofocus test hook: a known slow-time phase, part of the data (scene::injection).
     echo::inject_phase_error(&mut raw, |t| scene.injected_phase_rad(t));
     if let Some(snr_db) = scene.noise.snr_db {

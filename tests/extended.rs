@@ -75,12 +75,12 @@ fn nufft_echo_matches_the_direct_sum_under_the_paper_motion() {
     let sorted = nufft::sorted_by_x(scatterers.clone());
     // 24 pulses across the stretch that sees them (t from 0.3 to 4.7 s).
     let pulses: Vec<usize> = (0..24).map(|i| 180 + i * 115).collect();
-    let exact = nufft::direct_rows(&scene, &track, &scatterers, &pulses);
+    let exact = nufft::direct_rows(&scene, &track, None, &scatterers, &pulses);
     let energy: f64 = exact.iter().flatten().map(|v| v.norm_sqr()).sum();
     assert!(energy > 0.0, "the pulses see the scatterers");
     let mut last = f64::INFINITY;
     for tol in [1e-3, 1e-6, 1e-9] {
-        let fast = nufft::nufft_rows(&scene, &track, &sorted, &pulses, tol);
+        let fast = nufft::nufft_rows(&scene, &track, None, &sorted, &pulses, tol);
         let err = rel_l2(&fast, &exact);
         println!("echo.tolerance {tol:e}: relative L2 error against the direct sum {err:.3e}");
         assert!(

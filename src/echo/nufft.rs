@@ -33,7 +33,10 @@
 //! **The beam.** Scatterers are sorted by `x`; pulse `k` visits only those with
 //! `|x − x_P| ≤ X`, `X = r tan(asin(λ/La)) + 1 m` at `r` the recorded window's far range plus
 //! the motion bound: every scatterer the main lobe can reach from the true APC (the 1 m margin
-//! holds the rounding of that bound), and then applies the exact test `|u| ≤ 1`.
+//! holds the rounding of that bound), and then applies the exact test `|u| ≤ 1`. A squinted or
+//! body-fixed antenna's window is its lobe's (`Scene::aperture_leads_m`, widened by the
+//! attitude bound), and its `u` the one of echo.rs, "Body-fixed antenna": `R ŝ · â` in place
+//! of `dx`, the antenna's axis `â` per pulse given by the caller.
 //!
 //! [`direct_rows`] is the slow reference beside the fast path: the same model with the sum
 //! `Σ_n c_n exp(−j2π m t_n / N)` evaluated term by term.
@@ -130,14 +133,19 @@ impl Model {
     /// Scatterer `s` seen from `apc`: its coefficient `c_n` and delay `t_n` in samples, or
     /// `None` outside the main lobe.
     #[inline(always)]
-    fn term(&self, apc: &[f64; 3], s: &Scatterer) -> Option<(C64, f64)> {
+    fn term(&self, apc: &[f64; 3], axis: Option<&[f64; 3]>, s: &Scatterer) -> Option<(C64, f64)> {
         let dx = s.position_m[0] - apc[0];
         let dy = s.position_m[1] - apc[1];
         let dz = s.position_m[2] - apc[2];
         let range_m = (dx * dx + dy * dy + dz * dz).sqrt();
+        // A body-fixed antenna's `R ŝ · â` in place of `dx` (echo.rs, "Body-fixed antenna").
+        let along = match axis {
+            None => dx,
+            Some(a) => dx * a[0] + dy * a[1] + dz * a[2],
+        };
         // `(La/λ)(sin φ − sin θ_sq)`, written so that at broadside (`u_centre` = 0) it is the
         // broadside expression bit for bit.
-        let u = (self.u_per_sin * dx - self.u_centre * range_m) / range_m;
+        let u = (self.u_per_sin * along - self.u_centre * range_m) / range_m;
         if u.abs() > 1.0 {
             return None;
         }
@@ -162,6 +170,7 @@ impl Model {
     fn terms<const L: usize, const FUSED: bool>(
         &self,
         apc: &[f64; 3],
+        axis: Option<&[f64; 3]>,
         cols: &Columns,
         start: usize,
         len: usize,
@@ -175,6 +184,11 @@ impl Model {
                 *d = p - apc[axis];
             }
         }
+        // `R ŝ · â` of a body-fixed antenna, as `term` forms it; `dx` itself otherwise.
+        let along: [f64; L] = match axis {
+            None => d[0],
+            Some(a) => std::array::from_fn(|i| d[0][i] * a[0] + d[1][i] * a[1] + d[2][i] * a[2]),
+        };
         let amp_re = &cols.amplitude_re[lanes.clone()];
         let amp_im = &cols.amplitude_im[lanes];
         let mut range_m = [0.0f64; L];
@@ -188,7 +202,7 @@ impl Model {
             };
             range_m[i] = squared.sqrt();
             // `(La/λ)(sin φ − sin θ_sq)` as `term` forms it (the same bits unfused).
-            u[i] = m(-self.u_centre, range_m[i], self.u_per_sin * d[0][i]) / range_m[i];
+            u[i] = m(-self.u_centre, range_m[i], self.u_per_sin * along[i]) / range_m[i];
         }
         let mut inside = [false; L];
         for i in 0..L {
@@ -270,6 +284,7 @@ pub struct NufftStats {
 pub fn synthesize(
     scene: &Scene,
     apc_m: &[[f64; 3]],
+    axes: super::AntennaAxes,
     sorted: &[Scatterer],
     tolerance: f64,
 ) -> (super::RawEcho, NufftStats) {
@@ -277,6 +292,10 @@ pub fn synthesize(
     let cols = Columns::new(sorted);
     let grid = model.grid;
     assert_eq!(apc_m.len(), grid.n_az, "echo: one APC per pulse");
+    assert!(
+        axes.is_none_or(|a| a.len() == grid.n_az),
+        "echo: one axis per pulse"
+    );
     let n = grid.n_rg;
     let mut planner = FftPlanner::new();
     let plan = Nufft1::new(n, tolerance, &mut planner);
@@ -288,7 +307,8 @@ pub fn synthesize(
         .map_init(
             || Workspace::new(&plan, &ifft),
             |ws, (k, row)| {
-                let count = ws.pulse(&model, &plan, &ifft, &apc_m[k], &cols);
+                let axis = axes.map(|a| &a[k]);
+                let count = ws.pulse(&model, &plan, &ifft, &apc_m[k], axis, &cols);
                 for (o, v) in row.iter_mut().zip(&ws.spectrum) {
                     *o = Complex32::new(v.re as f32, v.im as f32);
                 }
@@ -328,9 +348,10 @@ impl Workspace {
         plan: &Nufft1,
         ifft: &Arc<dyn Fft<f64>>,
         apc: &[f64; 3],
+        axis: Option<&[f64; 3]>,
         cols: &Columns,
     ) -> u64 {
-        let count = spread_pulse(model, plan, &mut self.fine, apc, cols);
+        let count = spread_pulse(model, plan, &mut self.fine, apc, axis, cols);
         plan.finish(&mut self.fine, &mut self.spectrum);
         for (v, p) in self.spectrum.iter_mut().zip(&model.replica) {
             *v *= p;
@@ -352,14 +373,15 @@ fn spread_pulse(
     plan: &Nufft1,
     fine: &mut [C64],
     apc: &[f64; 3],
+    axis: Option<&[f64; 3]>,
     cols: &Columns,
 ) -> u64 {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has AVX2 and FMA, checked just above.
-        return unsafe { spread_pulse_avx2(model, plan, fine, apc, cols) };
+        return unsafe { spread_pulse_avx2(model, plan, fine, apc, axis, cols) };
     }
-    spread_pulse_portable(model, plan, fine, apc, cols)
+    spread_pulse_portable(model, plan, fine, apc, axis, cols)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -369,10 +391,11 @@ unsafe fn spread_pulse_avx2(
     plan: &Nufft1,
     fine: &mut [C64],
     apc: &[f64; 3],
+    axis: Option<&[f64; 3]>,
     cols: &Columns,
 ) -> u64 {
     // SAFETY: this function's own features are the kernel's.
-    spread_pulse_with::<true>(model, plan, fine, apc, cols, |fine, g, coef| unsafe {
+    spread_pulse_with::<true>(model, plan, fine, apc, axis, cols, |fine, g, coef| unsafe {
         plan.spread4_grid_avx2(fine, g, coef)
     })
 }
@@ -382,9 +405,10 @@ fn spread_pulse_portable(
     plan: &Nufft1,
     fine: &mut [C64],
     apc: &[f64; 3],
+    axis: Option<&[f64; 3]>,
     cols: &Columns,
 ) -> u64 {
-    spread_pulse_with::<false>(model, plan, fine, apc, cols, |fine, g, coef| {
+    spread_pulse_with::<false>(model, plan, fine, apc, axis, cols, |fine, g, coef| {
         for p in 0..4 {
             plan.spread_grid(fine, g[p], coef[p]);
         }
@@ -397,6 +421,7 @@ fn spread_pulse_with<const FUSED: bool>(
     plan: &Nufft1,
     fine: &mut [C64],
     apc: &[f64; 3],
+    axis: Option<&[f64; 3]>,
     cols: &Columns,
     spread4: impl Fn(&mut [C64], &[f64; 4], &[C64; 4]),
 ) -> u64 {
@@ -412,7 +437,7 @@ fn spread_pulse_with<const FUSED: bool>(
     let window = model.window(cols.x_m(), apc);
     for start in window.clone().step_by(LANES) {
         let len = (window.end - start).min(LANES);
-        count += model.terms::<LANES, FUSED>(apc, cols, start, len, &fine_grid, &mut lanes);
+        count += model.terms::<LANES, FUSED>(apc, axis, cols, start, len, &fine_grid, &mut lanes);
         for q in 0..LANES / 4 {
             let four = 4 * q..4 * q + 4;
             let coef =
@@ -471,6 +496,7 @@ impl FineGrid {
 pub fn nufft_rows(
     scene: &Scene,
     apc_m: &[[f64; 3]],
+    axes: super::AntennaAxes,
     sorted: &[Scatterer],
     pulses: &[usize],
     tolerance: f64,
@@ -485,7 +511,7 @@ pub fn nufft_rows(
         .par_iter()
         .map(|&k| {
             let mut ws = Workspace::new(&plan, &ifft);
-            ws.pulse(&model, &plan, &ifft, &apc_m[k], &cols);
+            ws.pulse(&model, &plan, &ifft, &apc_m[k], axes.map(|a| &a[k]), &cols);
             ws.spectrum
         })
         .collect()
@@ -497,6 +523,7 @@ pub fn nufft_rows(
 pub fn direct_rows(
     scene: &Scene,
     apc_m: &[[f64; 3]],
+    axes: super::AntennaAxes,
     scatterers: &[Scatterer],
     pulses: &[usize],
 ) -> Vec<Vec<C64>> {
@@ -508,7 +535,7 @@ pub fn direct_rows(
         .map(|&k| {
             let (x, c): (Vec<f64>, Vec<C64>) = scatterers
                 .iter()
-                .filter_map(|s| model.term(&apc_m[k], s))
+                .filter_map(|s| model.term(&apc_m[k], axes.map(|a| &a[k]), s))
                 .map(|(coef, t)| (2.0 * PI * t / n as f64, coef))
                 .unzip();
             let mut spectrum = nufft::direct(&x, &c, n);

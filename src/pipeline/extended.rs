@@ -12,7 +12,7 @@
 //!   footprints ([`footprints`]), and the clutter under each point target
 //!   (`quality::image_domain`).
 
-use super::{compress, expected_targets, form_image};
+use super::{compress, expected_targets, form_image, true_antenna_axes};
 use crate::echo::{self, RawEcho, nufft};
 use crate::focus::{ImageGrid, Slc, range_doppler};
 use crate::fusion;
@@ -51,8 +51,20 @@ pub fn echo_along(
     sorted: &[Scatterer],
     as_recorded: bool,
 ) -> (RawEcho, u64) {
-    let (mut raw, stats) =
-        nufft::synthesize(scene, &track.position_m, sorted, scene.echo.tolerance);
+    // The true echo's antenna follows the true attitude; the motion-free reference's is the
+    // nominal one's.
+    let axes = if as_recorded {
+        true_antenna_axes(scene, &track.t_s)
+    } else {
+        None
+    };
+    let (mut raw, stats) = nufft::synthesize(
+        scene,
+        &track.position_m,
+        axes.as_deref(),
+        sorted,
+        scene.echo.tolerance,
+    );
     if as_recorded {
         echo::inject_phase_error(&mut raw, |t| scene.injected_phase_rad(t));
         if let Some(snr_db) = scene.noise.snr_db {

@@ -90,6 +90,28 @@ pub fn draw_true_motion(scene: &Scene) -> Result<(TrueTrajectory, Vec<f64>, Trac
     Ok((truth, pulse_t_s, true_track))
 }
 
+/// The antenna's length axis at each of `t_s` for the echo (echo.rs, "Body-fixed antenna"):
+/// `None` with the zero-Doppler antenna; with `radar.antenna_steering = "body"` the body's x
+/// axis turned by the **true** attitude (zero attitude without `[attitude]`). The attitude is
+/// the one [`true_motion`] draws: the same model, duration and seed give the same angles.
+pub fn true_antenna_axes(scene: &Scene, t_s: &[f64]) -> Option<Vec<[f64; 3]>> {
+    use crate::scene::AntennaSteering;
+    use crate::trajectory::attitude::body_x_axis;
+    if scene.radar.antenna_steering == AntennaSteering::ZeroDoppler {
+        return None;
+    }
+    if !scene.attitude.is_present() {
+        return Some(vec![body_x_axis([0.0; 3]); t_s.len()]);
+    }
+    let attitude = TrueAttitude::new(&scene.attitude, scene.platform.duration_s, scene.seed)
+        .expect("the attitude was checked when the true motion was drawn");
+    Some(
+        t_s.iter()
+            .map(|&t| body_x_axis(attitude.angles_rad(t)))
+            .collect(),
+    )
+}
+
 /// The safety net behind the raw window's margin: the window was widened by the motion bound
 /// `D` (4σ for turbulence, [`crate::scene::MotionModel::deviation_bound_m`]), which a drawn
 /// turbulence can still exceed. The largest `|d(t_k)|` over the pulses must not, or echoes

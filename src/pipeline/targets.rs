@@ -38,7 +38,7 @@ pub fn quality_config_about(scene: &Scene, doppler_centroid_hz: f64) -> QualityC
         rules: scene.quality,
         keep_chip: true,
         // A squinted image is scored in its own frame (`quality::deskew`).
-        deskew: (scene.radar.squint_deg != 0.0).then_some(crate::quality::deskew::Deskew {
+        deskew: (!scene.broadside_lobe()).then_some(crate::quality::deskew::Deskew {
             carrier_hz: scene.radar.carrier_hz,
             speed_mps: scene.platform.speed_mps,
             doppler_centroid_hz,

@@ -221,7 +221,7 @@ impl Scene {
     /// formed on the zero-Doppler grid, whose columns are the record's.
     pub fn recorded_range_m(&self) -> (f64, f64) {
         let margin_m = self.raw_margin_m();
-        let far_m = if self.radar.squint_deg == 0.0 {
+        let far_m = if self.broadside_lobe() {
             self.swath.far_range_m
         } else {
             let (lead_lo, lead_hi) = self.aperture_leads_m(self.swath.far_range_m);
@@ -235,18 +235,54 @@ impl Scene {
     /// a target at closest-approach range `r_m`, lowest first: `r tan φ` for
     /// `sin φ = sin θ_sq ∓ λ/La`. At broadside `(−X, X)`, `X` = [`Self::half_aperture_m`]
     /// (the same bits).
+    ///
+    /// With a body-fixed antenna the lobe is the one the attitude bound allows
+    /// ([`Self::lobe_sine_span`]).
     pub fn aperture_leads_m(&self, r_m: f64) -> (f64, f64) {
-        if self.radar.squint_deg == 0.0 {
+        if self.broadside_lobe() {
             let half = self.half_aperture_m(r_m);
             return (-half, half);
         }
-        let width = self.radar.wavelength_m() / self.radar.antenna_length_m;
         let lead = |sin_phi: f64| {
             let s = sin_phi.clamp(-0.999, 0.999);
             r_m * s / (1.0 - s * s).sqrt()
         };
+        let (lo, hi) = self.lobe_sine_span();
+        (lead(lo), lead(hi))
+    }
+
+    /// Whether the main lobe is the broadside one, `|ŝ_x| ≤ λ/La` (no squint, zero-Doppler
+    /// steering): where every expression is the one of before squint, bit for bit.
+    pub fn broadside_lobe(&self) -> bool {
+        self.radar.squint_deg == 0.0 && self.radar.antenna_steering == AntennaSteering::ZeroDoppler
+    }
+
+    /// The along-track direction cosines `ŝ_x` of the lines of sight the main lobe may reach,
+    /// lowest first: `sin θ_sq ∓ λ/La` with the zero-Doppler antenna (`â = x̂`).
+    ///
+    /// With a body-fixed antenna, `â = R x̂ = (cos θ cos ψ, cos θ sin ψ, −sin θ)` (pitch θ,
+    /// yaw ψ; roll turns about x̂ and leaves it), and the lobe is `|ŝ · â − sin θ_sq| ≤ λ/La`.
+    /// Writing `ŝ · â = ŝ_x a_x + q` with `|q| ≤ |(a_y, a_z)| = sqrt(1 − a_x²)` (Cauchy–Schwarz,
+    /// `|(ŝ_y, ŝ_z)| ≤ 1`) gives `ŝ_x a_x ∈ [sin θ_sq − λ/La − m, sin θ_sq + λ/La + m]`, `m =
+    /// sqrt(1 − a_min²)`, for every `a_x ∈ [a_min, 1]`, `a_min = cos θ_b cos ψ_b` from the
+    /// attitude's bounds ([`AttitudeModel::axis_bounds_rad`]): a conservative span (a 2° yaw
+    /// bound widens the lobe by ±0.035 each side).
+    pub fn lobe_sine_span(&self) -> (f64, f64) {
+        let width = self.radar.wavelength_m() / self.radar.antenna_length_m;
         let centre = self.radar.squint_sin();
-        (lead(centre - width), lead(centre + width))
+        if self.radar.antenna_steering == AntennaSteering::ZeroDoppler {
+            return (centre - width, centre + width);
+        }
+        let [_, pitch_b, yaw_b] = self
+            .attitude
+            .axis_bounds_rad()
+            .map(|b| b.min(std::f64::consts::FRAC_PI_2));
+        let a_min = (pitch_b.cos() * yaw_b.cos()).max(1e-3);
+        let m = (1.0 - a_min * a_min).max(0.0).sqrt();
+        let (lo, hi) = (centre - width - m, centre + width + m);
+        let lo = if lo < 0.0 { lo / a_min } else { lo };
+        let hi = if hi > 0.0 { hi / a_min } else { hi };
+        (lo.max(-0.999), hi.min(0.999))
     }
 
     /// Pulses in the flight: `t_k = k / PRF` for `t_k < duration_s`.

@@ -50,6 +50,7 @@ pub struct RawRadar {
     pub antenna_length_m: f64,
     pub allow_azimuth_aliasing: Option<bool>,
     pub squint_deg: Option<f64>,
+    pub antenna_steering: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

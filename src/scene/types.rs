@@ -22,6 +22,32 @@ pub struct Radar {
     /// positive: the beam centre's line of sight has along-track direction cosine
     /// `sin θ_sq` ([`Self::squint_sin`]). 0 is broadside.
     pub squint_deg: f64,
+    /// How the antenna's length axis points (`radar.antenna_steering`, [`AntennaSteering`]).
+    pub antenna_steering: AntennaSteering,
+}
+
+/// How the antenna's length axis `â` points (`radar.antenna_steering`; echo.rs, "Body-fixed
+/// antenna"). The pattern is `G(u) = sinc²(u)`, `u = (La/λ)(ŝ · â − sin θ_sq)`, `ŝ` the unit
+/// line of sight APC → target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AntennaSteering {
+    /// Yaw-steered to zero Doppler of the nominal track whatever the attitude: `â = x̂`
+    /// (MODEL.md §3), the model of before issue 19.
+    #[default]
+    ZeroDoppler,
+    /// Fixed to the body: `â(t) = R(t) x̂_body`, the body's x axis turned by the attitude
+    /// at pulse `t` (`R = R_z(ψ) R_y(θ) R_x(φ)`, [`super::attitude`]).
+    Body,
+}
+
+impl AntennaSteering {
+    /// The key's value as the scene file spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ZeroDoppler => "zero-doppler",
+            Self::Body => "body",
+        }
+    }
 }
 
 impl Radar {
@@ -142,12 +168,15 @@ pub enum DopplerCentroid {
 }
 
 impl DopplerCentroid {
-    /// The default mode: the one place it is decided. Today [`Self::Nominal`] for every scene,
-    /// which keeps every output of before `processing.doppler_centroid` byte for byte; with a
-    /// body-fixed antenna (issue 19, `radar.antenna_steering = "body"`) it becomes
-    /// [`Self::Estimate`].
-    pub fn default_for(_radar: &Radar) -> Self {
-        Self::Nominal
+    /// The default mode: the one place it is decided. [`Self::Nominal`] with the zero-Doppler
+    /// antenna, which keeps every output of before `processing.doppler_centroid` byte for
+    /// byte; with a body-fixed antenna (`radar.antenna_steering = "body"`) [`Self::Estimate`].
+    pub fn default_for(radar: &Radar) -> Self {
+        match radar.antenna_steering {
+            AntennaSteering::ZeroDoppler => Self::Nominal,
+            // The attitude moves the centroid and the processor does not know it.
+            AntennaSteering::Body => Self::Estimate,
+        }
     }
 }
 

@@ -129,6 +129,15 @@ pub fn euler_of(r: &Matrix3) -> [f64; 3] {
     [r[2][1].atan2(r[2][2]), pitch, r[1][0].atan2(r[0][0])]
 }
 
+/// The body's x axis in the local frame, `R x̂ = (cos θ cos ψ, cos θ sin ψ, −sin θ)` (the
+/// first column of [`body_to_local`]; roll turns about it and leaves it): the length axis of
+/// a body-fixed antenna (`radar.antenna_steering = "body"`, echo.rs "Body-fixed antenna").
+/// Exactly `(1, 0, 0)` at zero angles.
+pub fn body_x_axis(angles_rad: [f64; 3]) -> [f64; 3] {
+    let r = body_to_local(angles_rad);
+    [r[0][0], r[1][0], r[2][0]]
+}
+
 /// The APC's offset `(R − I) L` from its zero-attitude position, m (module doc). Exactly 0
 /// for zero angles.
 pub fn lever_arm_offset_m(angles_rad: [f64; 3], lever_arm_m: [f64; 3]) -> [f64; 3] {

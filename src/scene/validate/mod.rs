@@ -150,6 +150,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         antenna_length_m: positive("radar.antenna_length_m", r.antenna_length_m)?,
         allow_azimuth_aliasing: r.allow_azimuth_aliasing.unwrap_or(false),
         squint_deg: finite("radar.squint_deg", r.squint_deg.unwrap_or(0.0))?,
+        antenna_steering: squint::steering(r.antenna_steering.as_deref())?,
     };
     let p = &raw.platform;
     let platform = Platform {

@@ -43,3 +43,19 @@ pub(super) fn check(radar: &Radar) -> Result<(), SceneError> {
     }
     Ok(())
 }
+
+/// Parses `radar.antenna_steering`: `"zero-doppler"` (the default) or `"body"`.
+pub(super) fn steering(value: Option<&str>) -> Result<AntennaSteering, SceneError> {
+    match value {
+        None | Some("zero-doppler") => Ok(AntennaSteering::ZeroDoppler),
+        Some("body") => Ok(AntennaSteering::Body),
+        Some(other) => Err(SceneError::new(
+            "radar.antenna_steering",
+            format!(
+                "'{other}' is not an antenna steering: use \"zero-doppler\" (yaw-steered to \
+                 zero Doppler, the default) or \"body\" (fixed to the body, turned by the \
+                 attitude)"
+            ),
+        )),
+    }
+}
