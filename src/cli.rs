@@ -92,7 +92,7 @@ fn run(args: RunArgs) -> Result<(), Failure> {
             list,
             scene.nav.is_some(),
             &scene.processing,
-            scene.radar.squint_deg,
+            &scene.radar,
             "--strategies",
         )?;
         scene.strategies = scene::validate::with_focusers(list.clone(), &scene.processing.focusers);

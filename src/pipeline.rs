@@ -42,7 +42,7 @@ mod image;
 mod motion;
 mod targets;
 pub use buffers::RunBuffers;
-pub use image::{chip_centres, form_image};
+pub use image::{believed_antenna_axes, chip_centres, form_image};
 pub use motion::{
     attitude_error, check_motion_bound, draw_true_motion, geostar_summary, navigation_error,
     true_antenna_axes, true_motion,
@@ -483,11 +483,13 @@ fn run_on_echo(
         let attitude_error = attitude_error(scene, &estimate, truth)
             .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
         add_s("navigation", t.elapsed().as_secs_f64());
+        let axes = believed_antenna_axes(scene, &estimate);
         let (slc, stage_s, centroid) = form_image(
             scene,
             spec.focuser,
             spectrum,
             &estimate.track,
+            axes.as_deref(),
             &expected,
             workspace,
             planner,

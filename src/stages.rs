@@ -453,11 +453,13 @@ pub fn focus(
     let (n_rg, axes) = (spectrum.grid.n_rg, pipeline::SPECTRA_AXES);
     pipeline::finite::check_samples("the range spectra", &spectrum.data, n_rg, axes, scene)
         .map_err(StageError::Runtime)?;
+    let axes = pipeline::believed_antenna_axes(scene, &estimate);
     let (slc, _, _) = pipeline::form_image(
         scene,
         focuser,
         &spectrum,
         &estimate.track,
+        axes.as_deref(),
         &expected,
         &mut FocusWorkspace::default(),
         &mut planner,

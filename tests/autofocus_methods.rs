@@ -247,6 +247,7 @@ fn focus(
         Focuser::RangeDoppler,
         &spectrum,
         &est.track,
+        None,
         &[],
         &mut FocusWorkspace::default(),
         &mut planner,

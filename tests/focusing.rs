@@ -306,9 +306,18 @@ fn a_recycled_image_buffer_is_wholly_overwritten() {
             Focuser::OmegaK,
         ] {
             let form = |workspace: &mut FocusWorkspace, planner: &mut FftPlanner<f32>| {
-                pipeline::form_image(&scene, focuser, &spectrum, &track, &[], workspace, planner)
-                    .unwrap()
-                    .0
+                pipeline::form_image(
+                    &scene,
+                    focuser,
+                    &spectrum,
+                    &track,
+                    None,
+                    &[],
+                    workspace,
+                    planner,
+                )
+                .unwrap()
+                .0
             };
             let fresh = form(&mut FocusWorkspace::default(), &mut planner);
             let mut workspace = FocusWorkspace::default();

@@ -96,6 +96,7 @@ pub fn reference(
         Focuser::RangeDoppler,
         &spectrum,
         &nominal.track,
+        None,
         &expected_targets(scene),
         &mut workspace,
         planner,

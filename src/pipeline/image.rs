@@ -9,6 +9,7 @@ use super::StageTimes;
 use crate::focus::doppler_centroid::CentroidUsed;
 use crate::focus::range_compression::RangeSpectrum;
 use crate::focus::{self, Slc, backprojection, chirp_scaling, omega_k, range_doppler};
+use crate::fusion::EstimatedTrack;
 use crate::moco::MocoGeometry;
 use crate::quality::{self, QualityConfig};
 use crate::scene::{BpRegion, ExpectedTarget, Focuser, Scene};
@@ -23,6 +24,10 @@ use std::time::Instant;
 /// and for backprojection `bp_focus` (its seconds, also counted in `focus`) and
 /// `bp_pixel_pulses` (a count, not seconds: the pixel-pulse pairs summed).
 ///
+/// `antenna_axes` is a body-fixed antenna's axis per pulse as the strategy believes it
+/// ([`believed_antenna_axes`]; `None` with the zero-Doppler antenna): backprojection takes
+/// its pattern exactly (`focus::backprojection::focus_pointed`).
+///
 /// `expected` only centres the peak search that places backprojection chips, as it centres
 /// the scorer's; no pixel is formed from it.
 ///
@@ -34,6 +39,7 @@ pub fn form_image(
     focuser: Focuser,
     spectrum: &RangeSpectrum,
     track: &Track,
+    antenna_axes: Option<&[[f64; 3]]>,
     expected: &[ExpectedTarget],
     workspace: &mut range_doppler::FocusWorkspace,
     planner: &mut FftPlanner<f32>,
@@ -86,10 +92,11 @@ pub fn form_image(
                     &backprojection::ffbp::FfbpSettings::default(),
                 )?
             } else {
-                backprojection::focus_counted(
+                backprojection::focus_pointed(
                     spectrum,
                     scene,
                     &track.position_m,
+                    antenna_axes,
                     &centres,
                     planner,
                 )?
@@ -104,6 +111,22 @@ pub fn form_image(
         }
     };
     Ok((slc, stage_s, centroid))
+}
+
+/// A body-fixed antenna's axis at each pulse as `estimate` believes it: the body x axis
+/// turned by the strategy's own attitude (`fusion::lever_arm`: the IMU's for the IMU-based
+/// strategies, zero for `none` and `geostar`, the true one for `truth`; zero where the
+/// estimate carries none, as without `[attitude]`). `None` with the zero-Doppler antenna.
+pub fn believed_antenna_axes(scene: &Scene, estimate: &EstimatedTrack) -> Option<Vec<[f64; 3]>> {
+    use crate::scene::AntennaSteering;
+    use crate::trajectory::attitude::body_x_axis;
+    if scene.radar.antenna_steering == AntennaSteering::ZeroDoppler {
+        return None;
+    }
+    Some(match &estimate.attitude_rad {
+        Some(angles) => angles.iter().map(|&a| body_x_axis(a)).collect(),
+        None => vec![body_x_axis([0.0; 3]); estimate.track.position_m.len()],
+    })
 }
 
 /// The range-Doppler image along `track` with the scene's MoCo, and the seconds spent on the

@@ -371,7 +371,7 @@ pub fn prepare(req: &Request) -> Result<Prepared, SweepError> {
             &listed,
             sc.nav.is_some(),
             &sc.processing,
-            sc.radar.squint_deg,
+            &sc.radar,
             if req.strategies.is_some() {
                 "--strategies"
             } else {

@@ -18,6 +18,22 @@ impl Projector<'_> {
         self.u_per_sin * dx_m / range_m - self.u_centre
     }
 
+    /// The beam coordinate of pulse `p` seeing a pixel along the line of sight `(dx, dy, dz)`
+    /// (pixel − APC, metres) of length `range_m`: [`Self::beam_u`] with the zero-Doppler
+    /// antenna; with a body-fixed one `u = (La/λ)(ŝ · â_p) − u_centre`, `ŝ = (dx, dy, dz) / R`
+    /// (module doc, "Body-fixed antenna"), the echo's own expression.
+    #[inline]
+    pub(crate) fn beam_u_at(&self, p: usize, los_m: [f64; 3], range_m: f64) -> f64 {
+        match self.axes {
+            None => self.beam_u(los_m[0], range_m),
+            Some(axes) => {
+                let a = &axes[p];
+                let along = los_m[0] * a[0] + los_m[1] * a[1] + los_m[2] * a[2];
+                self.u_per_sin * along / range_m - self.u_centre
+            }
+        }
+    }
+
     /// Whether a pulse may see a pixel whose lead lies in `[lo, hi]` (the cheap test on the
     /// leads alone, [`Self::leads_m`]).
     #[inline]

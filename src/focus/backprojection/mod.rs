@@ -59,6 +59,18 @@
 //! centre and `W_a(u/2)` centred on the centroid; which pulses see which pixels, and with
 //! what weight, is decided in one place (`Projector::beam_u` and its neighbours).
 //!
+//! **Body-fixed antenna** (`radar.antenna_steering = "body"`, echo.rs "Body-fixed antenna"):
+//! [`focus_pointed`] takes the antenna's axis `â_p` at each pulse as the strategy believes it
+//! (the body x axis turned by the strategy's **own** attitude estimate,
+//! `fusion::lever_arm`; never the truth but for `truth`), and every pixel-pulse pair takes
+//! `u = (La/λ)(ŝ · â_p − sin θ_sq)` with `ŝ` the unit line of sight from the estimated APC to
+//! the pixel: exactly the echo's pattern, so `|u| ≤ 1` selects the pulses the beam really
+//! lit when the attitude estimate is right. The leads that pre-select pulses are the lobe's
+//! widened by the attitude bound (`Scene::lobe_sine_span`), conservative. The fast kernels'
+//! `u` is a function of the lead and range alone; rather than reach into them, a pointed
+//! image runs the slow exact path ([`reference`](mod@reference), cubic), so it is exact by
+//! construction and slower (4.7×, "Cost").
+//!
 //! **Scale.** The sum over pulses is `PRF` times a slow-time integral; the RDA's azimuth
 //! compression gives, by stationary phase, `sqrt(K_a)` times the same integral, `K_a = 2 v² /
 //! (λ r)` the azimuth FM rate at range `r`. Hence `S(r_j) = sqrt(K_a(r_j)) / PRF`, with `v` the
@@ -364,10 +376,47 @@ pub fn focus_reference(
     )
 }
 
+/// [`focus_counted`] for a body-fixed antenna whose length axis the strategy believes to be
+/// `axes[p]` at pulse `p` (module doc, "Body-fixed antenna"), by the slow exact path; `None`
+/// is [`focus_counted`] itself.
+pub fn focus_pointed(
+    spectrum: &RangeSpectrum,
+    scene: &Scene,
+    track_m: &[[f64; 3]],
+    axes: Option<&[[f64; 3]]>,
+    centres: &[ChipCentre],
+    planner: &mut FftPlanner<f32>,
+) -> Result<(Slc, u64), String> {
+    let Some(axes) = axes else {
+        return focus_counted(spectrum, scene, track_m, centres, planner);
+    };
+    if axes.len() != track_m.len() {
+        return Err(format!(
+            "backprojection: {} antenna axes for {} track positions",
+            axes.len(),
+            track_m.len()
+        ));
+    }
+    let path = Path::Reference(Interpolation::Cubic);
+    focus_on(spectrum, scene, track_m, Some(axes), centres, planner, path)
+}
+
 fn focus_with<'a>(
     spectrum: &'a RangeSpectrum,
     scene: &'a Scene,
     track_m: &'a [[f64; 3]],
+    centres: &[ChipCentre],
+    planner: &mut FftPlanner<f32>,
+    path: Path,
+) -> Result<(Slc, u64), String> {
+    focus_on(spectrum, scene, track_m, None, centres, planner, path)
+}
+
+fn focus_on<'a>(
+    spectrum: &'a RangeSpectrum,
+    scene: &'a Scene,
+    track_m: &'a [[f64; 3]],
+    axes: Option<&'a [[f64; 3]]>,
     centres: &[ChipCentre],
     planner: &mut FftPlanner<f32>,
     path: Path,
@@ -381,7 +430,8 @@ fn focus_with<'a>(
         ));
     }
     let grid = output_grid(spectrum, scene);
-    let projector = Projector::new(scene, spectrum, track_m, &grid, planner);
+    let mut projector = Projector::new(scene, spectrum, track_m, &grid, planner);
+    projector.axes = axes;
     let mut image = vec![Complex32::new(0.0, 0.0); grid.n_az * grid.n_rg];
     let mut pairs = 0u64;
     for region in regions(scene, &grid, centres) {
@@ -415,6 +465,9 @@ fn focus_with<'a>(
 pub(crate) struct Projector<'a> {
     spectrum: &'a RangeSpectrum,
     pub(crate) track_m: &'a [[f64; 3]],
+    /// A body-fixed antenna's axis per pulse, as the strategy believes it (`None`: the
+    /// zero-Doppler antenna; module doc, "Body-fixed antenna").
+    pub(crate) axes: Option<&'a [[f64; 3]]>,
     grid: ImageGrid,
     altitude_m: f64,
     /// `La / λ`: `u = (La / λ) sin φ − u_centre`.
@@ -478,6 +531,7 @@ impl<'a> Projector<'a> {
         let mut projector = Self {
             spectrum,
             track_m,
+            axes: None,
             grid: *grid,
             altitude_m: scene.platform.altitude_m,
             u_per_sin: la / lambda,
@@ -502,11 +556,12 @@ impl<'a> Projector<'a> {
             dem: &scene.processing.dem,
         };
         projector.weights = projector.weight_table(WEIGHT_TABLE);
-        projector.leads_m = if scene.radar.squint_deg == 0.0 {
+        projector.leads_m = if scene.broadside_lobe() {
             (-projector.half_aperture_m, projector.half_aperture_m)
         } else {
-            // The squinted lobe at the grid's nearest and farthest ranges, with the same
-            // 2 % and 20 m of margin for an estimated track off the nominal one.
+            // The squinted (or attitude-widened) lobe at the grid's nearest and farthest
+            // ranges, with the same 2 % and 20 m of margin for an estimated track off the
+            // nominal one.
             let r_near = grid.range_origin_m - 50.0;
             let r_far = grid.range_origin_m + grid.n_rg as f64 * grid.range_spacing_m + 50.0;
             let (a, b) = (

@@ -64,7 +64,8 @@ fn sum_with(
                         };
                         let (dy, dz) = (y - apc[1], apc[2] - z);
                         let r = (dx * dx + dy * dy + dz * dz).sqrt();
-                        let u = projector.beam_u(dx, r);
+                        // `apc[2] − z` is `dz` above; the line of sight's is `z − apc[2]`.
+                        let u = projector.beam_u_at(p, [dx, dy, -dz], r);
                         if u.abs() > 1.0 {
                             continue;
                         }

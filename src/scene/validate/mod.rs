@@ -467,7 +467,7 @@ pub fn validate(raw: RawScene) -> Result<Scene, SceneError> {
         &strategies,
         nav.is_some(),
         &processing,
-        radar.squint_deg,
+        &radar,
         "strategies",
     )?;
     let strategies = with_focusers(strategies, &processing.focusers);

@@ -5,6 +5,8 @@
 
 use super::super::*;
 
+mod body_steering;
+
 /// Checks a strategy list against the strategy grammar (`NAV[+pga|+md|+me][/bp]`, see
 /// [`crate::scene::strategy`]), the sensors the scene has and its processing: the injected
 /// azimuth QPE is a range-Doppler matched-filter error, so it refuses backprojection.
@@ -12,15 +14,17 @@ pub fn validate_strategies(
     list: &[String],
     has_nav: bool,
     processing: &Processing,
-    squint_deg: f64,
+    radar: &Radar,
     key: &str,
 ) -> Result<(), SceneError> {
+    let squint_deg = radar.squint_deg;
     if list.is_empty() {
         return Err(SceneError::new(
             key,
             "is empty: name at least one strategy, e.g. truth",
         ));
     }
+    body_steering::check(list, processing, radar)?;
     if squint_deg != 0.0 && processing.moco == MocoOrder::Sata {
         return Err(SceneError::new(
             "radar.squint_deg",
