@@ -95,3 +95,40 @@ fn doppler_centroid_unknown_or_out_of_range_names_the_key() {
         );
     }
 }
+
+/// `radar.antenna_steering`: `"zero-doppler"` or `"body"`; with `"body"` the parts that assume
+/// a beam about a fixed Doppler centroid (FFBP, autofocus, SATA) refuse it, from the scene
+/// file and from `--strategies`. Each a one-line error naming the key, exit 2.
+#[test]
+fn antenna_steering_unknown_or_unsupported_names_the_key() {
+    let key = "radar.antenna_steering";
+    for (name, value, needle) in [
+        ("st-word", "\"yaw\"", "'yaw' is not an antenna steering"),
+        ("st-case", "\"Body\"", "'Body' is not an antenna steering"),
+        ("st-num", "1", "radar.antenna_steering"),
+    ] {
+        input_error(
+            name,
+            &["run", "ideal", "--set", &format!("{key}={value}")],
+            &[key, needle],
+        );
+    }
+    let body = format!("{key}=\"body\"");
+    for (name, extra, needle) in [
+        ("st-sata", "processing.moco=\"sata\"", "sata"),
+        ("st-pga", "strategies=[\"truth+pga\"]", "autofocus"),
+        ("st-ffbp", "strategies=[\"truth/ffbp\"]", "factorised"),
+        ("st-focuser", "processing.focuser=\"ffbp\"", "ffbp"),
+    ] {
+        input_error(
+            name,
+            &["run", "ideal", "--set", &body, "--set", extra],
+            &[key, needle, "zero-doppler"],
+        );
+    }
+    input_error(
+        "st-cli",
+        &["run", "ideal", "--set", &body, "--strategies", "truth+me"],
+        &[key, "autofocus"],
+    );
+}
