@@ -32,7 +32,8 @@
 //! (`ŝ · â = sin θ_sq = 0`) at `ŝ_x cos ψ + ŝ_y sin ψ = 0` with `ŝ_x² + ŝ_y² = sin² θ_l`, so
 //! `ŝ_x = −sin ψ sin θ_l` exactly: the centroid `−2 v sin ψ sin θ_l / λ` depends on range, and
 //! is not `2 v sin ψ / λ` (that is the centroid of a mounting squint ψ, a rotation in the slant
-//! plane). A pitch θ gives `ŝ_x = sin θ cos θ_l` to first order (nose down looks back).
+//! plane). A pitch θ (positive tips the nose down, `R_y`) gives `ŝ_x = −tan θ cos θ_l` at the
+//! beam centre (`ŝ_x cos θ − ŝ_z sin θ = 0`, `ŝ_z = −H/R = −cos θ_l`): it looks back.
 //!
 //! Two paths produce the same samples:
 //! - [`direct`]: the reference. It visits every sample of every pulse for every target and

@@ -171,12 +171,18 @@ fn predicted_centroid_hz(scene: &Scene, r_m: f64) -> f64 {
     2.0 * scene.platform.speed_mps * (-YAW_RAD.sin() * sin_look) / scene.radar.wavelength_m()
 }
 
+/// The estimate per range block against the beam's centroid at its range; every target of
+/// the range-Doppler, CSA and ω-K images formed about the one estimated value at theory (IRW
+/// within 2 %, PSLR within 0.5 dB). The one value leaves the swath's edges 1.7 Hz off their
+/// own centroid (`δu = 0.0068` of the pattern, whose band edges are its nulls: the energy cut
+/// is `δu³/3`, and the window off-centre by `δu` moves the peak at second order, below
+/// 10⁻³ dB; README "Body-fixed antenna").
 #[test]
 fn a_two_degree_yaw_estimate_within_5_hz_of_the_beam_and_targets_at_theory() {
     let scene = body_scene(None, None);
     let issue_hz =
         2.0 * scene.platform.speed_mps * 2f64.to_radians().sin() / scene.radar.wavelength_m();
-    let r = run(&scene, &["truth"]);
+    let r = run(&scene, &["truth", "truth/csa", "truth/wk"]);
     let used = &r.strategies[0].doppler_centroid;
     assert_eq!(used.mode, "estimate", "the default with \"body\"");
     let e = used.estimate.as_ref().expect("an estimate");
@@ -203,8 +209,12 @@ fn a_two_degree_yaw_estimate_within_5_hz_of_the_beam_and_targets_at_theory() {
         );
     }
     let th = &r.theory;
-    for q in targets(&r, "truth") {
-        let label = format!("about the estimate, {}", q.name);
+    // Range-Doppler, CSA and ω-K alike take the one estimated value over the swath.
+    for (name, q) in ["truth", "truth/csa", "truth/wk"]
+        .iter()
+        .flat_map(|n| targets(&r, n).into_iter().map(move |q| (n, q)))
+    {
+        let label = format!("{name} about the estimate, {}", q.name);
         let dev = focused_deviations(&label, q, th);
         eprintln!(
             "  {label}: IRW rg {:+.3} % az {:+.3} %; PSLR rg {:+.3} dB az {:+.3} dB from theory",

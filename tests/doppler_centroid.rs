@@ -6,8 +6,9 @@
 //!   noise) the estimate is unbiased and scatters as the second-order statistics of the lag-one
 //!   sum predict (computed here from the spectrum).
 //! - A pure tone through `estimate`'s layout, and an empty swath: an error naming the key.
-//! - Acceptance, on the `ideal` geometry at 2° squint (a body-fixed antenna yawed 2° in
-//!   straight flight has the same centroid): every range block within 5 Hz of `2 v sin 2° / λ`;
+//! - Acceptance, on the `ideal` geometry at a 2° mounting squint (a body-fixed antenna yawed
+//!   2° has another, range-dependent centroid: `body_steering.rs`): every range block within
+//!   5 Hz of `2 v sin 2° / λ`;
 //!   processed about the estimate, every target at theory; processed about zero Doppler, the
 //!   peak loss and the azimuth ambiguity that the pattern predicts.
 //!

@@ -47,9 +47,23 @@
 //! reports `null`, never NaN. If the whole swath has none, [`estimate`] is an error that names
 //! `processing.doppler_centroid` and the way out.
 //!
-//! A body-fixed antenna yawed by a constant `ψ` in straight flight has the same centroid
-//! `2 v sin ψ / λ` as a mounting squint `ψ`, which is how the estimator is tested
-//! (`tests/doppler_centroid.rs`).
+//! **A body-fixed antenna** (`radar.antenna_steering = "body"`, where `"estimate"` is the
+//! default) yawed by a constant `ψ` in straight flight does **not** have the centroid `2 v sin
+//! ψ / λ` of a mounting squint `ψ`: its beam centre has `ŝ_x = −sin ψ sin θ_l` (echo.rs,
+//! "Body-fixed antenna"), so `f_dc(R) = −2 v sin ψ sin θ_l(R) / λ`, range dependent (−2° on
+//! `ideal`: 288.6 Hz at 9.82 km to 292.0 Hz at 10.18 km, against 335.3 Hz for a 2° squint).
+//! The focusers still take the **one** swath value (290.3 Hz there): the swath's edges are
+//! then 1.7 Hz, `δu = δf La / 2v = 0.0068`, off their own centre. The processed band's edges
+//! are the pattern's nulls, so the energy cut is `∫₀^δu sinc²(1 − e) de ≈ δu³/3` (10⁻⁷) and
+//! the window taken `δu` off centre moves the peak at second order in `δu`: below 10⁻³ dB,
+//! and every target of `tests/body_steering.rs` is at theory at both edges. A range-varying
+//! centroid would matter for larger yaw or pitch spreads across wider swaths (the spread is
+//! `2 v sin ψ Δ(sin θ_l) / λ`); it is not built. The ambiguity number still comes from the
+//! mounting squint alone, so `|f_dc − 2 v sin θ_sq / λ|` must stay below `PRF / 2`: a yaw
+//! below about `asin(PRF λ / (4 v sin θ_l))`, 2.07° at 10 km on `ideal` (the −2° of the test is
+//! 8 Hz inside it). The estimator is
+//! tested on a mounting squint (`tests/doppler_centroid.rs`) and on a yawed body-fixed
+//! antenna (`tests/body_steering.rs`).
 
 use super::range_compression::RangeSpectrum;
 use super::range_doppler::swath_columns;
