@@ -4,9 +4,14 @@
 //! coordinate `u` of a pixel seen from a pulse, and the cheap tests that skip pulses which see
 //! none of a block of pixels. At broadside every expression is the one of before squint, bit
 //! for bit; with `radar.squint_deg` they are taken about the squinted beam centre, `u =
-//! (La/λ)(sin φ − sin θ_sq)` (echo.rs, "Squint").
+//! (La/λ)(sin φ − sin θ_sq)` (echo.rs, "Squint"). A body-fixed antenna's pattern is taken
+//! about each pulse's believed axis, `u = (La/λ)(ŝ · â_p − sin θ_sq)` ([`focus_pointed`],
+//! parent module doc "Body-fixed antenna").
 
-use super::Projector;
+use super::{
+    ChipCentre, Interpolation, Path, Projector, RangeSpectrum, Scene, Slc, focus_counted, focus_on,
+};
+use rustfft::FftPlanner;
 
 impl Projector<'_> {
     /// Which pulses see which pixels, and what weight (MODEL.md §3, echo.rs "Squint"): the
@@ -62,4 +67,29 @@ impl Projector<'_> {
         self.u_per_sin * sin_lo - self.u_centre <= 1.0
             && self.u_per_sin * sin_hi - self.u_centre >= -1.0
     }
+}
+
+/// [`focus_counted`] for a body-fixed antenna whose length axis the strategy believes to be
+/// `axes[p]` at pulse `p` (module doc, "Body-fixed antenna"), by the slow exact path; `None`
+/// is [`focus_counted`] itself.
+pub fn focus_pointed(
+    spectrum: &RangeSpectrum,
+    scene: &Scene,
+    track_m: &[[f64; 3]],
+    axes: Option<&[[f64; 3]]>,
+    centres: &[ChipCentre],
+    planner: &mut FftPlanner<f32>,
+) -> Result<(Slc, u64), String> {
+    let Some(axes) = axes else {
+        return focus_counted(spectrum, scene, track_m, centres, planner);
+    };
+    if axes.len() != track_m.len() {
+        return Err(format!(
+            "backprojection: {} antenna axes for {} track positions",
+            axes.len(),
+            track_m.len()
+        ));
+    }
+    let path = Path::Reference(Interpolation::Cubic);
+    focus_on(spectrum, scene, track_m, Some(axes), centres, planner, path)
 }

@@ -131,6 +131,7 @@ pub mod ffbp;
 pub mod reference;
 pub mod terrain;
 pub mod upsample;
+pub use beam::focus_pointed;
 pub use upsample::upsample_pulse;
 
 /// Range upsampling factor of the compressed pulses before interpolation.
@@ -374,31 +375,6 @@ pub fn focus_reference(
         planner,
         Path::Reference(interpolation),
     )
-}
-
-/// [`focus_counted`] for a body-fixed antenna whose length axis the strategy believes to be
-/// `axes[p]` at pulse `p` (module doc, "Body-fixed antenna"), by the slow exact path; `None`
-/// is [`focus_counted`] itself.
-pub fn focus_pointed(
-    spectrum: &RangeSpectrum,
-    scene: &Scene,
-    track_m: &[[f64; 3]],
-    axes: Option<&[[f64; 3]]>,
-    centres: &[ChipCentre],
-    planner: &mut FftPlanner<f32>,
-) -> Result<(Slc, u64), String> {
-    let Some(axes) = axes else {
-        return focus_counted(spectrum, scene, track_m, centres, planner);
-    };
-    if axes.len() != track_m.len() {
-        return Err(format!(
-            "backprojection: {} antenna axes for {} track positions",
-            axes.len(),
-            track_m.len()
-        ));
-    }
-    let path = Path::Reference(Interpolation::Cubic);
-    focus_on(spectrum, scene, track_m, Some(axes), centres, planner, path)
 }
 
 fn focus_with<'a>(
