@@ -30,7 +30,7 @@ fn true_track(scene: &Scene) -> Vec<[f64; 3]> {
 fn prepared(scene: &Scene) -> (Vec<[f64; 3]>, Vec<Scatterer>, u64) {
     let track = true_track(scene);
     let sorted = nufft::sorted_by_x(nufft::scene_scatterers(scene));
-    let (_, stats) = nufft::synthesize(scene, &track, &sorted, scene.echo.tolerance);
+    let (_, stats) = nufft::synthesize(scene, &track, None, &sorted, scene.echo.tolerance);
     (track, sorted, stats.illuminated_scatterer_pulses)
 }
 
@@ -49,6 +49,7 @@ fn bench_dense(c: &mut Criterion) {
             black_box(nufft::synthesize(
                 &scene,
                 &track,
+                None,
                 &sorted,
                 scene.echo.tolerance,
             ))
@@ -80,6 +81,7 @@ fn bench_sparse(c: &mut Criterion) {
             black_box(nufft::synthesize(
                 &scene,
                 &track,
+                None,
                 &sorted,
                 scene.echo.tolerance,
             ))

@@ -57,10 +57,10 @@ fn main() {
         for _ in 0..rounds {
             let (t, cpu) = (Instant::now(), cpu_s());
             let (raw, stats) = match pool {
-                Some(p) => {
-                    p.install(|| nufft::synthesize(&scene, &track, &sorted, scene.echo.tolerance))
-                }
-                None => nufft::synthesize(&scene, &track, &sorted, scene.echo.tolerance),
+                Some(p) => p.install(|| {
+                    nufft::synthesize(&scene, &track, None, &sorted, scene.echo.tolerance)
+                }),
+                None => nufft::synthesize(&scene, &track, None, &sorted, scene.echo.tolerance),
             };
             // FNV-1a over the samples' bits.
             hash.get_or_insert_with(|| {

@@ -24,24 +24,16 @@ use sarmoco::trajectory::attitude::body_x_axis;
 
 mod support {
     pub mod centroid;
+    pub mod compare;
     pub mod runs;
 }
-use support::centroid::{assert_zero_doppler_loss_and_ambiguity, block_centres_m};
+use support::centroid::{assert_zero_doppler_loss_and_ambiguity, targets_per_block};
+use support::compare::{relative_l2, relative_l2_rows};
 use support::runs::{assert_deviations_within, focused_deviations, run, targets};
 
 /// The constant yaw, rad (−2°: the centroid comes out positive, as the shared zero-Doppler
 /// prediction assumes).
-const YAW_RAD: f64 = -0.034906585039886591;
-
-fn relative_l2(a: &[num_complex::Complex32], b: &[num_complex::Complex32]) -> f64 {
-    let num: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).norm_sqr() as f64)
-        .sum();
-    let den: f64 = b.iter().map(|y| y.norm_sqr() as f64).sum();
-    (num / den).sqrt()
-}
+const YAW_RAD: f64 = -0.034_906_585_039_886_59;
 
 /// The settings of a body-fixed antenna under the constant yaw.
 fn body_set() -> Vec<String> {
@@ -93,23 +85,14 @@ fn the_body_echo_fast_and_nufft_paths_match_their_references() {
         &pulses,
         tol,
     );
-    let (mut num, mut den) = (0.0, 0.0);
-    for (f, e) in fast.iter().zip(&exact) {
-        for (x, y) in f.iter().zip(e) {
-            num += (x - y).norm_sqr();
-            den += y.norm_sqr();
-        }
-    }
-    let err = (num / den).sqrt();
+    let err = relative_l2_rows(&fast, &exact);
     eprintln!(
         "body NUFFT echo vs its direct reference, {} pulses: relative L2 {err:.3e} (tolerance \
          {tol:.0e})",
         pulses.len()
     );
-    assert!(
-        den > 0.0 && err < 10.0 * tol,
-        "NUFFT body echo: relative L2 {err:.3e}"
-    );
+    // As tests/extended.rs's bound at 1e-6 (NaN, an empty reference, fails too).
+    assert!(err < 10.0 * tol, "NUFFT body echo: relative L2 {err:.3e}");
 }
 
 #[test]
@@ -149,18 +132,7 @@ fn body_scene(doppler_centroid: Option<&str>, only: Option<&[usize]>) -> Scene {
     let mut placeholder = set.clone();
     placeholder.push("targets=[{name = \"t\", position_m = [700.0, 8660.254, 0.0]}]".into());
     let placeholder = scene::load("ideal", &placeholder).expect("the body scene validates");
-    let targets: Vec<String> = block_centres_m(&placeholder)
-        .iter()
-        .enumerate()
-        .filter(|(b, _)| only.is_none_or(|o| o.contains(b)))
-        .map(|(b, &r)| {
-            let r0 = r - 9.0;
-            let y = (r0 * r0 - placeholder.platform.altitude_m.powi(2)).sqrt();
-            let x = 700.0 + 100.0 * (b % 2) as f64;
-            format!("{{name = \"b{b}\", position_m = [{x}, {y}, 0.0]}}")
-        })
-        .collect();
-    set.push(format!("targets=[{}]", targets.join(", ")));
+    set.push(targets_per_block(&placeholder, only));
     scene::load("ideal", &set).expect("the body scene validates")
 }
 

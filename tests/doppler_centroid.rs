@@ -30,7 +30,7 @@ mod support {
     pub mod centroid;
     pub mod runs;
 }
-use support::centroid::{assert_zero_doppler_loss_and_ambiguity, block_centres_m};
+use support::centroid::{assert_zero_doppler_loss_and_ambiguity, targets_per_block};
 use support::runs::{assert_deviations_within, focused_deviations, run, targets};
 
 fn gaussian(rng: &mut ChaCha8Rng, power: f64) -> Complex64 {
@@ -238,17 +238,7 @@ fn squinted(doppler_centroid: &str) -> Scene {
         ],
     )
     .expect("the squinted scene validates");
-    let targets: Vec<String> = block_centres_m(&placeholder)
-        .iter()
-        .enumerate()
-        .map(|(b, &r)| {
-            let r0 = r - 9.0;
-            let y = (r0 * r0 - placeholder.platform.altitude_m.powi(2)).sqrt();
-            let x = 700.0 + 100.0 * (b % 2) as f64;
-            format!("{{name = \"b{b}\", position_m = [{x}, {y}, 0.0]}}")
-        })
-        .collect();
-    set.push(format!("targets=[{}]", targets.join(", ")));
+    set.push(targets_per_block(&placeholder, None));
     scene::load("ideal", &set).expect("the squinted scene validates")
 }
 

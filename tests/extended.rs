@@ -10,6 +10,11 @@ use sarmoco::quality::TargetStatus;
 use sarmoco::scene::surface::Scatterer;
 use sarmoco::scene::{self, C_MPS};
 
+mod support {
+    pub mod compare;
+}
+use support::compare::relative_l2_rows;
+
 /// The paper's radar and motion (scenes/paper.toml) over a short flight, one point target.
 fn paper_motion_scene(duration_s: f64, extra: &str) -> String {
     format!(
@@ -44,18 +49,6 @@ position_m = [375.0, 8660.254, 0.0]
     )
 }
 
-fn rel_l2(a: &[Vec<Complex<f64>>], b: &[Vec<Complex<f64>>]) -> f64 {
-    let mut num = 0.0;
-    let mut den = 0.0;
-    for (ra, rb) in a.iter().zip(b) {
-        for (x, y) in ra.iter().zip(rb) {
-            num += (x - y).norm_sqr();
-            den += y.norm_sqr();
-        }
-    }
-    (num / den).sqrt()
-}
-
 #[test]
 fn nufft_echo_matches_the_direct_sum_under_the_paper_motion() {
     let scene = scene::from_str(&paper_motion_scene(5.0, ""), &[]).unwrap();
@@ -81,7 +74,7 @@ fn nufft_echo_matches_the_direct_sum_under_the_paper_motion() {
     let mut last = f64::INFINITY;
     for tol in [1e-3, 1e-6, 1e-9] {
         let fast = nufft::nufft_rows(&scene, &track, None, &sorted, &pulses, tol);
-        let err = rel_l2(&fast, &exact);
+        let err = relative_l2_rows(&fast, &exact);
         println!("echo.tolerance {tol:e}: relative L2 error against the direct sum {err:.3e}");
         assert!(
             err < last,

@@ -13,6 +13,11 @@ use sarmoco::pipeline::{self, RunResult, Silent};
 use sarmoco::quality::{self, TargetStatus};
 use sarmoco::scene::{self, C_MPS, Scene};
 
+mod support {
+    pub mod compare;
+}
+use support::compare::relative_l2;
+
 fn run(scene: &Scene) -> RunResult {
     pipeline::run(scene, &["truth".to_string()], &Silent).expect("the ideal scene runs")
 }
@@ -242,16 +247,6 @@ fn ideal_scene_taylor_meets_theory() {
             theory.irw_azimuth_m
         );
     }
-}
-
-fn relative_l2(a: &[Complex32], b: &[Complex32]) -> f64 {
-    let num: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).norm_sqr() as f64)
-        .sum();
-    let den: f64 = b.iter().map(|y| y.norm_sqr() as f64).sum();
-    (num / den).sqrt()
 }
 
 #[test]

@@ -167,6 +167,7 @@ impl Model {
     /// and the coefficient is one FMA ([`madd`]): a third fewer instructions in the loop that
     /// was three fifths of the echo's, each rounding once instead of twice.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // the hot loop's inputs, each a borrow: no struct
     fn terms<const L: usize, const FUSED: bool>(
         &self,
         apc: &[f64; 3],

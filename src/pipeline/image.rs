@@ -34,6 +34,7 @@ use std::time::Instant;
 /// The Doppler centroid is decided first ([`focus::doppler_centroid::resolve`]: estimated
 /// from these data after first-order MoCo along `track` for `processing.doppler_centroid =
 /// "estimate"`, with its seconds under `doppler_centroid`), and returned with the image.
+#[allow(clippy::too_many_arguments)] // the believed track and pointing, the data, the buffers
 pub fn form_image(
     scene: &Scene,
     focuser: Focuser,

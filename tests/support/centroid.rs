@@ -33,6 +33,24 @@ pub fn block_centres_m(scene: &Scene) -> Vec<f64> {
         .collect()
 }
 
+/// The `targets=[…]` setting of one target per range block of the estimator (those of
+/// `only`, or all), each 9 m short of its block's centre slant range (its range walk stays in
+/// the block), on the ground at x = 700 and 800 m alternately (no quality chip holds two).
+pub fn targets_per_block(scene: &Scene, only: Option<&[usize]>) -> String {
+    let targets: Vec<String> = block_centres_m(scene)
+        .iter()
+        .enumerate()
+        .filter(|(b, _)| only.is_none_or(|o| o.contains(b)))
+        .map(|(b, &r)| {
+            let r0 = r - 9.0;
+            let y = (r0 * r0 - scene.platform.altitude_m.powi(2)).sqrt();
+            let x = 700.0 + 100.0 * (b % 2) as f64;
+            format!("{{name = \"b{b}\", position_m = [{x}, {y}, 0.0]}}")
+        })
+        .collect();
+    format!("targets=[{}]", targets.join(", "))
+}
+
 /// The row and column of the largest sample of `slc` within `x_m ± half_x_m` and
 /// `[r_lo_m, r_hi_m]`.
 pub fn largest_sample_at(
