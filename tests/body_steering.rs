@@ -27,7 +27,9 @@ mod support {
     pub mod compare;
     pub mod runs;
 }
-use support::centroid::{assert_zero_doppler_loss_and_ambiguity, targets_per_block};
+use support::centroid::{
+    assert_blocks_within_5_hz, assert_zero_doppler_loss_and_ambiguity, targets_per_block,
+};
 use support::compare::{relative_l2, relative_l2_rows};
 use support::runs::{assert_deviations_within, focused_deviations, run, targets};
 
@@ -163,23 +165,7 @@ fn a_two_degree_yaw_estimate_within_5_hz_of_the_beam_and_targets_at_theory() {
          the issue's 2 v sin 2° / λ = {issue_hz:.3} Hz is a 2° mounting squint's",
         e.doppler_centroid_hz, e.fractional_hz, e.ambiguity, e.coefficient
     );
-    for b in &e.range_blocks {
-        let hz = b.hz.expect("signal in every range block");
-        let f = predicted_centroid_hz(&scene, b.range_m);
-        eprintln!(
-            "  range block {:.1} m: {hz:.3} Hz, predicted {f:.3} Hz ({:+.3} Hz), energy share \
-             {:.3}",
-            b.range_m,
-            hz - f,
-            b.energy_share
-        );
-        assert!(
-            (hz - f).abs() < 5.0,
-            "range block at {:.1} m: {hz:.3} Hz, {:+.3} Hz from the beam's {f:.3} Hz (bound 5 Hz)",
-            b.range_m,
-            hz - f
-        );
-    }
+    assert_blocks_within_5_hz(e, &|r_m| predicted_centroid_hz(&scene, r_m));
     let th = &r.theory;
     // Range-Doppler, CSA and ω-K alike take the one estimated value over the swath.
     for (name, q) in ["truth", "truth/csa", "truth/wk"]

@@ -30,7 +30,9 @@ mod support {
     pub mod centroid;
     pub mod runs;
 }
-use support::centroid::{assert_zero_doppler_loss_and_ambiguity, targets_per_block};
+use support::centroid::{
+    assert_blocks_within_5_hz, assert_zero_doppler_loss_and_ambiguity, targets_per_block,
+};
 use support::runs::{assert_deviations_within, focused_deviations, run, targets};
 
 fn gaussian(rng: &mut ChaCha8Rng, power: f64) -> Complex64 {
@@ -258,23 +260,7 @@ fn two_degree_squint_estimate_within_5_hz_and_targets_at_theory() {
          coefficient {:.3}",
         e.doppler_centroid_hz, e.fractional_hz, e.ambiguity, e.coefficient
     );
-    for b in &e.range_blocks {
-        let hz = b.hz.expect("signal in every range block");
-        eprintln!(
-            "  range block {:.1} m: {hz:.3} Hz ({:+.3} Hz), coefficient {:.3}, energy share \
-             {:.3}",
-            b.range_m,
-            hz - f_theory,
-            b.coefficient,
-            b.energy_share
-        );
-        assert!(
-            (hz - f_theory).abs() < 5.0,
-            "range block at {:.1} m: {hz:.3} Hz, {:+.3} Hz from theory (bound 5 Hz)",
-            b.range_m,
-            hz - f_theory
-        );
-    }
+    assert_blocks_within_5_hz(e, &|_| f_theory);
     for b in &e.azimuth_blocks {
         eprintln!(
             "  azimuth block {:.1} m: {} Hz, coefficient {:.3}",

@@ -7,6 +7,15 @@ mod support {
 }
 use support::cli::input_error;
 
+/// `sarmoco run ideal --set KEY=VALUE` exits 2 with one line naming `key` and `needle`.
+fn value_refused(key: &str, name: &str, value: &str, needle: &str) {
+    input_error(
+        name,
+        &["run", "ideal", "--set", &format!("{key}={value}")],
+        &[key, needle],
+    );
+}
+
 /// `radar.squint_deg`: finite, within ±30°, the main lobe short of grazing; the targets must
 /// be seen by the squinted lobe within the flight; the parts that assume zero Doppler centroid
 /// (FFBP, autofocus, SATA) refuse it. Each a one-line error naming the key, exit 2.
@@ -88,11 +97,7 @@ fn doppler_centroid_unknown_or_out_of_range_names_the_key() {
         ("dc-big", "5000.0", "beyond ±4803 Hz"),
         ("dc-bool", "true", "a number in Hz"),
     ] {
-        input_error(
-            name,
-            &["run", "ideal", "--set", &format!("{key}={value}")],
-            &[key, needle],
-        );
+        value_refused(key, name, value, needle);
     }
 }
 
@@ -107,11 +112,7 @@ fn antenna_steering_unknown_or_unsupported_names_the_key() {
         ("st-case", "\"Body\"", "'Body' is not an antenna steering"),
         ("st-num", "1", "radar.antenna_steering"),
     ] {
-        input_error(
-            name,
-            &["run", "ideal", "--set", &format!("{key}={value}")],
-            &[key, needle],
-        );
+        value_refused(key, name, value, needle);
     }
     let body = format!("{key}=\"body\"");
     for (name, extra, needle) in [

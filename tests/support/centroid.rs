@@ -51,6 +51,33 @@ pub fn targets_per_block(scene: &Scene, only: Option<&[usize]>) -> String {
     format!("targets=[{}]", targets.join(", "))
 }
 
+/// Every range block of `e` has signal and lies within 5 Hz of `predicted_hz(range_m)` at
+/// its centre range; prints each against it.
+pub fn assert_blocks_within_5_hz(
+    e: &sarmoco::focus::doppler_centroid::CentroidEstimate,
+    predicted_hz: &dyn Fn(f64) -> f64,
+) {
+    for b in &e.range_blocks {
+        let hz = b.hz.expect("signal in every range block");
+        let f = predicted_hz(b.range_m);
+        eprintln!(
+            "  range block {:.1} m: {hz:.3} Hz, predicted {f:.3} Hz ({:+.3} Hz), coefficient \
+             {:.3}, energy share {:.3}",
+            b.range_m,
+            hz - f,
+            b.coefficient,
+            b.energy_share
+        );
+        assert!(
+            (hz - f).abs() < 5.0,
+            "range block at {:.1} m: {hz:.3} Hz, {:+.3} Hz from the predicted {f:.3} Hz (bound \
+             5 Hz)",
+            b.range_m,
+            hz - f
+        );
+    }
+}
+
 /// The row and column of the largest sample of `slc` within `x_m ± half_x_m` and
 /// `[r_lo_m, r_hi_m]`.
 pub fn largest_sample_at(
