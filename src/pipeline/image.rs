@@ -116,8 +116,9 @@ pub fn form_image(
 
 /// A body-fixed antenna's axis at each pulse as `estimate` believes it: the body x axis
 /// turned by the strategy's own attitude (`fusion::lever_arm`: the IMU's for the IMU-based
-/// strategies, zero for `none` and `geostar`, the true one for `truth`; zero where the
-/// estimate carries none, as without `[attitude]`). `None` with the zero-Doppler antenna.
+/// strategies, zero for `none` and `geostar`, the true one for `truth`, also when its track
+/// was read back from a file; zero where the estimate carries none, as without
+/// `[attitude]`). `None` with the zero-Doppler antenna.
 pub fn believed_antenna_axes(scene: &Scene, estimate: &EstimatedTrack) -> Option<Vec<[f64; 3]>> {
     use crate::scene::AntennaSteering;
     use crate::trajectory::attitude::body_x_axis;
@@ -126,6 +127,11 @@ pub fn believed_antenna_axes(scene: &Scene, estimate: &EstimatedTrack) -> Option
     }
     Some(match &estimate.attitude_rad {
         Some(angles) => angles.iter().map(|&a| body_x_axis(a)).collect(),
+        // `truth` read back from `truth.csv` (`sarmoco focus --estimate truth`) has positions
+        // only; the true attitude is the scene's, as `run` hands it.
+        None if estimate.strategy == "truth" && scene.attitude.is_present() => {
+            return super::true_antenna_axes(scene, &estimate.track.t_s);
+        }
         None => vec![body_x_axis([0.0; 3]); estimate.track.position_m.len()],
     })
 }
