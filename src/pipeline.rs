@@ -42,10 +42,10 @@ mod image;
 mod motion;
 mod targets;
 pub use buffers::RunBuffers;
-pub use image::{chip_centres, form_image};
+pub use image::{believed_antenna_axes, chip_centres, form_image};
 pub use motion::{
     attitude_error, check_motion_bound, draw_true_motion, geostar_summary, navigation_error,
-    true_motion,
+    true_antenna_axes, true_motion,
 };
 pub use targets::{expected_targets, quality_config, score};
 
@@ -219,7 +219,8 @@ pub fn synthesize_raw(scene: &Scene, true_track: &Track) -> RawEcho {
         let sorted = extended::sorted_scatterers(scene);
         return extended::echo_along(scene, true_track, &sorted, true).0;
     }
-    let mut raw = echo::synthesize(scene, &true_track.position_m);
+    let axes = true_antenna_axes(scene, &true_track.t_s);
+    let mut raw = echo::synthesize_pointed(scene, &true_track.position_m, axes.as_deref());
     // The autofocus test hook: a known slow-time phase, part of the data (scene::injection).
     echo::inject_phase_error(&mut raw, |t| scene.injected_phase_rad(t));
     if let Some(snr_db) = scene.noise.snr_db {
@@ -482,11 +483,13 @@ fn run_on_echo(
         let attitude_error = attitude_error(scene, &estimate, truth)
             .map_err(|e| PipelineError::Runtime(format!("strategy {name}: {e}")))?;
         add_s("navigation", t.elapsed().as_secs_f64());
+        let axes = believed_antenna_axes(scene, &estimate);
         let (slc, stage_s, centroid) = form_image(
             scene,
             spec.focuser,
             spectrum,
             &estimate.track,
+            axes.as_deref(),
             &expected,
             workspace,
             planner,

@@ -13,6 +13,11 @@ use sarmoco::pipeline::{self, RunResult, Silent};
 use sarmoco::quality::{self, TargetStatus};
 use sarmoco::scene::{self, C_MPS, Scene};
 
+mod support {
+    pub mod compare;
+}
+use support::compare::relative_l2;
+
 fn run(scene: &Scene) -> RunResult {
     pipeline::run(scene, &["truth".to_string()], &Silent).expect("the ideal scene runs")
 }
@@ -244,16 +249,6 @@ fn ideal_scene_taylor_meets_theory() {
     }
 }
 
-fn relative_l2(a: &[Complex32], b: &[Complex32]) -> f64 {
-    let num: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).norm_sqr() as f64)
-        .sum();
-    let den: f64 = b.iter().map(|y| y.norm_sqr() as f64).sum();
-    (num / den).sqrt()
-}
-
 #[test]
 fn fast_echo_matches_direct_reference() {
     // Straight track, and a perturbed one, so that the ranges are not a smooth function of k.
@@ -306,9 +301,18 @@ fn a_recycled_image_buffer_is_wholly_overwritten() {
             Focuser::OmegaK,
         ] {
             let form = |workspace: &mut FocusWorkspace, planner: &mut FftPlanner<f32>| {
-                pipeline::form_image(&scene, focuser, &spectrum, &track, &[], workspace, planner)
-                    .unwrap()
-                    .0
+                pipeline::form_image(
+                    &scene,
+                    focuser,
+                    &spectrum,
+                    &track,
+                    None,
+                    &[],
+                    workspace,
+                    planner,
+                )
+                .unwrap()
+                .0
             };
             let fresh = form(&mut FocusWorkspace::default(), &mut planner);
             let mut workspace = FocusWorkspace::default();

@@ -62,6 +62,18 @@
 //! centre and `W_a(u/2)` centred on the centroid; which pulses see which pixels, and with
 //! what weight, is decided in one place (`Projector::beam_u` and its neighbours).
 //!
+//! **Body-fixed antenna** (`radar.antenna_steering = "body"`, echo.rs "Body-fixed antenna"):
+//! [`focus_pointed`] takes the antenna's axis `â_p` at each pulse as the strategy believes it
+//! (the body x axis turned by the strategy's **own** attitude estimate,
+//! `fusion::lever_arm`; never the truth but for `truth`), and every pixel-pulse pair takes
+//! `u = (La/λ)(ŝ · â_p − sin θ_sq)` with `ŝ` the unit line of sight from the estimated APC to
+//! the pixel: exactly the echo's pattern, so `|u| ≤ 1` selects the pulses the beam really
+//! lit when the attitude estimate is right. The leads that pre-select pulses are the lobe's
+//! widened by the attitude bound (`Scene::lobe_sine_span`), conservative. The fast kernels'
+//! `u` is a function of the lead and range alone; rather than reach into them, a pointed
+//! image runs the slow exact path ([`reference`](mod@reference), cubic), so it is exact by
+//! construction and slower (4.7×, "Cost").
+//!
 //! **Scale.** The sum over pulses is `PRF` times a slow-time integral; the RDA's azimuth
 //! compression gives, by stationary phase, `sqrt(K_a)` times the same integral, `K_a = 2 v² /
 //! (λ r)` the azimuth FM rate at range `r`. Hence `S(r_j) = sqrt(K_a(r_j)) / PRF`, with `v` the
@@ -123,6 +135,7 @@ pub mod ffbp;
 pub mod reference;
 pub mod terrain;
 pub mod upsample;
+pub use beam::focus_pointed;
 pub use upsample::upsample_pulse;
 
 /// Range upsampling factor of the compressed pulses before interpolation.
@@ -376,6 +389,18 @@ fn focus_with<'a>(
     planner: &mut FftPlanner<f32>,
     path: Path,
 ) -> Result<(Slc, u64), String> {
+    focus_on(spectrum, scene, track_m, None, centres, planner, path)
+}
+
+fn focus_on<'a>(
+    spectrum: &'a RangeSpectrum,
+    scene: &'a Scene,
+    track_m: &'a [[f64; 3]],
+    axes: Option<&'a [[f64; 3]]>,
+    centres: &[ChipCentre],
+    planner: &mut FftPlanner<f32>,
+    path: Path,
+) -> Result<(Slc, u64), String> {
     let data_grid = spectrum.grid;
     if track_m.len() != data_grid.n_az {
         return Err(format!(
@@ -388,7 +413,8 @@ fn focus_with<'a>(
     // The reference keeps the exact transforms of the range upsampling (`upsample`), so that
     // the comparison with it covers the fast paths' FIR interpolator too.
     let fir = !matches!(path, Path::Reference(_));
-    let projector = Projector::new(scene, spectrum, track_m, &grid, planner, fir);
+    let mut projector = Projector::new(scene, spectrum, track_m, &grid, planner, fir);
+    projector.axes = axes;
     let mut image = vec![Complex32::new(0.0, 0.0); grid.n_az * grid.n_rg];
     let mut pairs = 0u64;
     let mut recycled = Vec::new();
@@ -447,6 +473,9 @@ const PREPARE_PULSES: usize = crate::numerics::fft::BLOCK_ROWS;
 pub(crate) struct Projector<'a> {
     spectrum: &'a RangeSpectrum,
     pub(crate) track_m: &'a [[f64; 3]],
+    /// A body-fixed antenna's axis per pulse, as the strategy believes it (`None`: the
+    /// zero-Doppler antenna; module doc, "Body-fixed antenna").
+    pub(crate) axes: Option<&'a [[f64; 3]]>,
     grid: ImageGrid,
     altitude_m: f64,
     /// `La / λ`: `u = (La / λ) sin φ − u_centre`.
@@ -524,6 +553,7 @@ impl<'a> Projector<'a> {
         let mut projector = Self {
             spectrum,
             track_m,
+            axes: None,
             grid: *grid,
             altitude_m: scene.platform.altitude_m,
             u_per_sin: la / lambda,
@@ -554,11 +584,12 @@ impl<'a> Projector<'a> {
             .into_iter()
             .map(|w| w as f32)
             .collect();
-        projector.leads_m = if scene.radar.squint_deg == 0.0 {
+        projector.leads_m = if scene.broadside_lobe() {
             (-projector.half_aperture_m, projector.half_aperture_m)
         } else {
-            // The squinted lobe at the grid's nearest and farthest ranges, with the same
-            // 2 % and 20 m of margin for an estimated track off the nominal one.
+            // The squinted (or attitude-widened) lobe at the grid's nearest and farthest
+            // ranges, with the same 2 % and 20 m of margin for an estimated track off the
+            // nominal one.
             let r_near = grid.range_origin_m - 50.0;
             let r_far = grid.range_origin_m + grid.n_rg as f64 * grid.range_spacing_m + 50.0;
             let (a, b) = (
