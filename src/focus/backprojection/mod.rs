@@ -120,10 +120,8 @@
 use super::range_compression::RangeSpectrum;
 use super::range_doppler::swath_columns;
 use super::{ImageGrid, Slc};
-use crate::numerics::fft::transpose_columns;
 use crate::scene::{BpRegion, C_MPS, Scene};
 use num_complex::Complex32;
-use rayon::prelude::*;
 use rustfft::FftPlanner;
 use std::f64::consts::PI;
 use std::ops::Range;
@@ -132,6 +130,8 @@ mod beam;
 pub mod fast;
 mod fast_avx2;
 pub mod ffbp;
+mod prepare;
+pub(crate) use prepare::Prepared;
 pub mod reference;
 pub mod terrain;
 pub mod upsample;
@@ -446,29 +446,6 @@ fn focus_on<'a>(
     Ok((Slc { grid, data: image }, pairs))
 }
 
-/// The largest `|f_s| / n` of the bins flagged in band (`RangeSpectrum::in_band`; the others
-/// are zero): the band [`upsample::Upsampler::band_limited`] designs for.
-fn largest_band(in_band: &[bool]) -> f64 {
-    let n = in_band.len();
-    in_band
-        .iter()
-        .enumerate()
-        .filter(|(_, b)| **b)
-        .map(|(f, _)| {
-            let fs = if f < n / 2 {
-                f as f64
-            } else {
-                n as f64 - f as f64
-            };
-            fs / n as f64
-        })
-        .fold(0.0, f64::max)
-}
-
-/// Pulses per worker task of [`Projector::prepare`]: the spectra of a block are transposed
-/// together (the column-major data's blocks, `numerics::fft::BLOCK_ROWS`).
-const PREPARE_PULSES: usize = crate::numerics::fft::BLOCK_ROWS;
-
 /// Everything one pixel-pulse sum needs, computed once per image.
 pub(crate) struct Projector<'a> {
     spectrum: &'a RangeSpectrum,
@@ -505,28 +482,6 @@ pub(crate) struct Projector<'a> {
     dem: &'a crate::scene::topography::Dem,
 }
 
-/// One region's share of the data: the pulses that may see it, upsampled, over the fast-time
-/// window its pixels need.
-pub(crate) struct Prepared {
-    /// Pulses `p0..p1` of the track.
-    pub(crate) p0: usize,
-    pub(crate) p1: usize,
-    /// Upsampled samples per pulse kept, from upsampled sample `s_lo`.
-    pub(crate) window_len: usize,
-    pub(crate) s_lo: usize,
-    /// `[pulse − p0][window]`, the compressed pulses upsampled by [`UPSAMPLE`].
-    pub(crate) pulses: Vec<Complex32>,
-    /// Ground coordinate `y` of each region column (`None` inside the nadir), on `z = 0`.
-    pub(crate) ground: Vec<Option<f64>>,
-    /// With a DEM that is not flat: each region pixel's point `[y, z]` on the DEM
-    /// (`[row][col]`, [`terrain`]); `None` on flat ground, where [`Self::ground`] holds.
-    pub(crate) terrain: Option<Vec<Option<[f64; 2]>>>,
-    /// Columns per region row.
-    pub(crate) width: usize,
-    /// `sqrt(K_a(r_j)) / PRF` per region column (module doc, "Scale").
-    pub(crate) col_scale: Vec<f64>,
-}
-
 impl<'a> Projector<'a> {
     fn new(
         scene: &'a Scene,
@@ -542,7 +497,7 @@ impl<'a> Projector<'a> {
             upsample::Upsampler::band_limited(
                 n_rg,
                 UPSAMPLE,
-                largest_band(&spectrum.in_band),
+                prepare::largest_band(&spectrum.in_band),
                 planner,
             )
         } else {
@@ -653,111 +608,5 @@ impl<'a> Projector<'a> {
     /// Upsampled samples per metre of one-way range, `2 U fs / c`.
     pub(crate) fn samples_per_m(&self) -> f64 {
         2.0 * self.upsampled_rate_hz / C_MPS
-    }
-
-    /// The pulses that may see `region`, upsampled over the fast-time window its pixels need;
-    /// `None` when no pulse or no sample does. `recycled` is a previous region's
-    /// [`Prepared::pulses`], whose allocation is reused (left empty).
-    fn prepare(&self, region: &Region, recycled: &mut Vec<Complex32>) -> Option<Prepared> {
-        let (x0, x1) = (self.x_m(region.rows.start), self.x_m(region.rows.end - 1));
-        let ground: Vec<Option<f64>> = region
-            .cols
-            .clone()
-            .map(|j| self.ground_m(self.r_m(j)))
-            .collect();
-        let valid: Vec<f64> = ground.iter().flatten().copied().collect();
-        let (&y0, &y1) = (valid.first()?, valid.last()?);
-        // Pulses that may see some pixel of the region.
-        let sees = |p: &usize| {
-            let x = self.track_m[*p][0];
-            x >= x0 - self.leads_m.1 && x <= x1 - self.leads_m.0
-        };
-        let n_az = self.spectrum.grid.n_az;
-        let p0 = (0..n_az).find(sees)?;
-        let p1 = (0..n_az).rev().find(sees).unwrap_or(p0) + 1;
-
-        // Fast-time window in the upsampled samples: the nearest and farthest pixel over
-        // those pulses, plus two original samples for the interpolators' neighbours.
-        let (mut r_min, mut r_max) = (f64::INFINITY, 0.0f64);
-        for apc in &self.track_m[p0..p1] {
-            let dist = |x: f64, y: f64| {
-                ((x - apc[0]).powi(2) + (y - apc[1]).powi(2) + apc[2].powi(2)).sqrt()
-            };
-            r_min = r_min.min(dist(apc[0].clamp(x0, x1), y0.max(apc[1].min(y1))));
-            let far_x = if (apc[0] - x0).abs() > (apc[0] - x1).abs() {
-                x0
-            } else {
-                x1
-            };
-            r_max = r_max.max(dist(far_x, y1)).max(dist(far_x, y0));
-        }
-        // On a DEM, pixels sit off the plane z = 0 at the same nominal ranges; from the
-        // estimated track their ranges differ by at most twice its deviation (`terrain`).
-        let terrain = (!self.dem.is_flat()).then(|| self.terrain_points(region));
-        if terrain.is_some() {
-            let slack_m = 2.0 * self.largest_deviation_m(p0..p1);
-            r_min -= slack_m;
-            r_max += slack_m;
-        }
-        let to_sample =
-            |r: f64| (2.0 * r / C_MPS - self.fast_time_start_s) * self.upsampled_rate_hz;
-        let n_up = self.spectrum.grid.n_rg * UPSAMPLE;
-        let s_lo = ((to_sample(r_min).floor() as isize) - 2 * UPSAMPLE as isize).max(0) as usize;
-        let s_hi =
-            ((to_sample(r_max).ceil() as isize + 2 * UPSAMPLE as isize).max(0) as usize).min(n_up);
-        if s_lo >= s_hi {
-            return None;
-        }
-        let window_len = s_hi - s_lo;
-
-        // Upsampled compressed pulses p0..p1, the window s_lo..s_hi of each. The spectra are
-        // transposed out of the column-major data a block of pulses at a time, into a buffer
-        // each worker keeps, rather than all at once: the whole region's spectra would be a
-        // fresh array larger than the upsampled windows (24 MB on the default chip), whose
-        // pages the kernel must clear. The windows' own array is the previous region's where
-        // it is large enough: the upsampler writes every sample, so it is not cleared first.
-        let (n_rg, n_az) = (self.spectrum.grid.n_rg, self.spectrum.grid.n_az);
-        let len = (p1 - p0) * window_len;
-        let mut pulses = std::mem::take(recycled);
-        if pulses.capacity() >= len {
-            pulses.resize(len, Complex32::new(0.0, 0.0));
-        } else {
-            pulses = vec![Complex32::new(0.0, 0.0); len];
-        }
-        pulses
-            .par_chunks_mut(PREPARE_PULSES * window_len)
-            .enumerate()
-            .for_each_init(
-                || (self.upsampler.scratch(), Vec::new()),
-                |(work, rows), (b, dst)| {
-                    let q0 = p0 + b * PREPARE_PULSES;
-                    let q1 = q0 + dst.len() / window_len;
-                    rows.resize((q1 - q0) * n_rg, Complex32::new(0.0, 0.0));
-                    transpose_columns(&self.spectrum.data, rows, n_rg, n_az, q0..q1);
-                    for (i, d) in dst.chunks_mut(window_len).enumerate() {
-                        self.upsampler
-                            .window(&rows[i * n_rg..(i + 1) * n_rg], s_lo, d, work);
-                    }
-                },
-            );
-        let col_scale = region
-            .cols
-            .clone()
-            .map(|j| {
-                let ka = 2.0 * self.speed_mps.powi(2) / (self.wavelength_m * self.r_m(j));
-                ka.sqrt() / self.prf_hz
-            })
-            .collect();
-        Some(Prepared {
-            p0,
-            p1,
-            window_len,
-            s_lo,
-            pulses,
-            ground,
-            terrain,
-            width: region.cols.len(),
-            col_scale,
-        })
     }
 }
