@@ -522,9 +522,9 @@ fn run_on_echo(
             measured,
             scene,
             spec.focuser,
-            &estimate.track.position_m,
-            &true_track.position_m,
+            (&estimate.track.position_m, &true_track.position_m),
             theory.irw_azimuth_m,
+            (&slc.grid, qconfig),
         );
         add_s("quality", t.elapsed().as_secs_f64());
         outcomes.push(StrategyOutcome {

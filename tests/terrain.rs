@@ -5,13 +5,18 @@
 //! - `flat_dem_defocus_matches_the_predicted_residual`: with `processing.dem = "flat"` and
 //!   two-step MoCo every target whose predicted residual is below 2 rad RMS has the peak loss
 //!   (within 0.5 dB) and azimuth IRW (within 5 %) that its residual phase predicts
-//!   (`quality::moco_residual`); every target above it is reported `defocused`.
+//!   (`quality::moco_residual`); every target above it is reported `defocused`. In `truth/bp`
+//!   on the same flat DEM the targets that focus (the two 0.3 m ones) have the azimuth PSLR
+//!   of their exact response through the flat pixels (`quality::pixel_response`) within
+//!   0.5 dB.
 //! - `scene_dem_with_sata_and_backprojection_is_at_theory`: with `processing.dem = "scene"`,
 //!   SATA and `truth/bp` on the DEM: IRW within 2 % of theory, peak loss below 0.1 dB, peaks at
 //!   the true zero-Doppler position within 0.1 resolution cells, azimuth PSLR within 0.5 dB of
-//!   theory on locally level terrain. On the sloped targets (along-track DEM slope above 0.05)
-//!   the measured PSLR is printed and held to 1.5 dB (README "Terrain": the pixels beside a
-//!   peak on a slope lie at other heights, so the image of a point is not the flat IRF).
+//!   `predicted_pslr_azimuth_db` (`quality::pixel_response`: the exact response through the
+//!   pixels on the DEM, the flat theory when there is no motion) for backprojection on every
+//!   target and for SATA on locally level terrain. SATA on the along-track slopes (slope above
+//!   0.05) misses the prediction (README "Terrain"): its PSLR is printed and held to 1.5 dB of
+//!   theory, as before.
 //! - `a_zero_dem_takes_the_dem_path_and_gives_the_flat_image`: a DEM file of zeros runs the DEM
 //!   code (not the flat shortcut) and gives the flat image: backprojection bit for bit, the RDA
 //!   to rounding.
@@ -33,8 +38,12 @@ fn terrain(sets: &[&str]) -> Scene {
 
 #[test]
 fn flat_dem_defocus_matches_the_predicted_residual() {
-    let scene = terrain(&["processing.dem=\"flat\"", "processing.moco=\"second\""]);
-    let r = run(&scene, &["truth"]);
+    let scene = terrain(&[
+        "processing.dem=\"flat\"",
+        "processing.moco=\"second\"",
+        "processing.focuser=\"rda,bp\"",
+    ]);
+    let r = run(&scene, &["truth", "truth/bp"]);
     let theory = r.theory;
     let mut compared = 0;
     let mut largest_loss_db = 0.0f64;
@@ -83,6 +92,32 @@ fn flat_dem_defocus_matches_the_predicted_residual() {
         largest_loss_db > 1.0,
         "the largest predicted loss below 2 rad RMS is {largest_loss_db:.2} dB: nothing defocused"
     );
+    // Backprojection onto the flat DEM: the targets that focus (the 0.3 m ones; the rest are
+    // above the DEM) read the PSLR of their exact response through the flat pixels.
+    let mut focused = 0;
+    for q in targets(&r, "truth/bp") {
+        let Some(pslr) = q.pslr_azimuth_db else {
+            continue;
+        };
+        let predicted = q.predicted_pslr_azimuth_db.expect("a predicted PSLR");
+        eprintln!(
+            "truth/bp {:<12} z {:6.1} m: az PSLR {pslr:.2} dB, predicted {predicted:.2} dB \
+             (theory {:.2})",
+            q.name,
+            q.height_m.unwrap(),
+            theory.pslr_azimuth_db
+        );
+        focused += 1;
+        assert!(
+            (pslr - predicted).abs() < 0.5,
+            "truth/bp {}: azimuth PSLR {pslr:.2} dB against the predicted {predicted:.2} dB",
+            q.name
+        );
+    }
+    assert!(
+        focused >= 2,
+        "only {focused} targets focus in truth/bp on the flat DEM"
+    );
 }
 
 /// The along-track slope of the scene's terrain at a target, `|∂h/∂x|` by central difference.
@@ -98,6 +133,7 @@ fn assert_at_theory(scene: &Scene, r: &RunResult, strategy: &str) {
     for q in targets(r, strategy) {
         let q: &TargetQuality = q;
         let pslr = q.pslr_azimuth_db.unwrap_or(f64::NAN);
+        let predicted = q.predicted_pslr_azimuth_db.expect("a predicted PSLR");
         let irw = q.irw_azimuth_m.unwrap() / th.irw_azimuth_m - 1.0;
         let irw_rg = q.irw_range_m.unwrap() / th.irw_range_m - 1.0;
         let (off_az, off_rg) = (
@@ -106,11 +142,12 @@ fn assert_at_theory(scene: &Scene, r: &RunResult, strategy: &str) {
         );
         let slope = along_track_slope(scene, &q.name);
         eprintln!(
-            "{strategy:<9} {:<12} z {:6.1} m, slope {slope:.3}: az PSLR {pslr:7.2} dB ({:+.2}), \
-             az IRW {:+.2} %, rg IRW {:+.2} %, loss {:.2} dB, offset az {off_az:+.3} rg \
-             {off_rg:+.3} cells",
+            "{strategy:<9} {:<12} z {:6.1} m, slope {slope:.3}: az PSLR {pslr:7.2} dB (predicted \
+             {predicted:7.2}, {:+.2}; theory {:+.2}), az IRW {:+.2} %, rg IRW {:+.2} %, loss \
+             {:.2} dB, offset az {off_az:+.3} rg {off_rg:+.3} cells",
             q.name,
             q.height_m.unwrap(),
+            pslr - predicted,
             pslr - th.pslr_azimuth_db,
             100.0 * irw,
             100.0 * irw_rg,
@@ -136,14 +173,26 @@ fn assert_at_theory(scene: &Scene, r: &RunResult, strategy: &str) {
              true zero-Doppler position",
             q.name
         );
-        let bound = if slope < 0.05 { 0.5 } else { 1.5 };
-        assert!(
-            (pslr - th.pslr_azimuth_db).abs() < bound,
-            "{strategy} {}: azimuth PSLR {pslr:.2} dB against theory {:.2} dB (bound {bound} dB \
-             at slope {slope:.3})",
-            q.name,
-            th.pslr_azimuth_db
-        );
+        // With no motion the prediction is the flat theory on every slope
+        // (`tests/pixel_response.rs`); under motion it is what the pixels on the DEM give.
+        let sata_on_slope = strategy == "truth" && slope >= 0.05;
+        if sata_on_slope {
+            // SATA's time–frequency mapping on an along-track slope (README "Terrain"): open.
+            assert!(
+                (pslr - th.pslr_azimuth_db).abs() < 1.5,
+                "{strategy} {}: azimuth PSLR {pslr:.2} dB against theory {:.2} dB (bound 1.5 dB \
+                 at slope {slope:.3})",
+                q.name,
+                th.pslr_azimuth_db
+            );
+        } else {
+            assert!(
+                (pslr - predicted).abs() < 0.5,
+                "{strategy} {}: azimuth PSLR {pslr:.2} dB against the predicted {predicted:.2} \
+                 dB at slope {slope:.3}",
+                q.name
+            );
+        }
     }
 }
 

@@ -2,8 +2,9 @@
 //!
 //! Per target: its height, the residual MoCo phase predicted there along the strategy's track
 //! at the processor's DEM (RMS and peak over the aperture, constant and linear terms removed),
-//! and the peak loss and azimuth IRW that residual predicts (`quality::moco_residual`), beside
-//! the measured ones.
+//! and the peak loss and azimuth IRW that residual predicts (`quality::moco_residual`) and the
+//! azimuth PSLR of the exact response through the processor's pixels
+//! (`quality::pixel_response`), beside the measured ones.
 
 use crate::quality::TargetQuality;
 use std::fmt::Write;
@@ -29,14 +30,15 @@ pub fn markdown(targets: &[TargetQuality], dem: &str) -> String {
     let _ = writeln!(
         md,
         "| target | height (m) | residual RMS (rad) | residual peak (rad) | predicted peak loss \
-         (dB) | measured peak loss (dB) | predicted IRW az (m) | measured IRW az (m) |"
+         (dB) | measured peak loss (dB) | predicted IRW az (m) | measured IRW az (m) | predicted \
+         PSLR az (dB) | measured PSLR az (dB) |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|");
     for q in targets {
         let r = q.predicted_moco_residual_rad;
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             q.name,
             opt(q.height_m, 1),
             opt(r.map(|r| r.rms), 3),
@@ -45,6 +47,8 @@ pub fn markdown(targets: &[TargetQuality], dem: &str) -> String {
             opt(q.peak_loss_db, 2),
             opt(q.predicted_irw_azimuth_m, 4),
             opt(q.irw_azimuth_m, 4),
+            opt(q.predicted_pslr_azimuth_db, 2),
+            opt(q.pslr_azimuth_db, 2),
         );
     }
     md

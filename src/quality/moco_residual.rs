@@ -35,8 +35,14 @@
 //! `predicted_irw_azimuth_m`, the latter scaled to the theory's IRW). `R` is evaluated on a grid
 //! of `IRW/64` about its peak, with the crossings interpolated linearly; the peak is searched
 //! over ±50 m first, on an `IRW/4` grid.
+//!
+//! **Predicted PSLR** (`predicted_pslr_azimuth_db`): not from this `R`, whose pixels differ
+//! from the target only by the flat linear phase, but from the exact response through the
+//! processor's own pixels on its DEM ([`super::pixel_response`]), which on an along-track
+//! slope differs from it.
 
-use super::TargetQuality;
+use super::pixel_response::{PixelResponse, predicted_pslr_azimuth_db};
+use super::{ImageGrid, QualityConfig, TargetQuality};
 use crate::moco::MocoGeometry;
 use crate::numerics::sinc::sinc;
 use crate::scene::{C_MPS, Focuser, MocoOrder, Scene, Target};
@@ -247,14 +253,15 @@ pub fn predict(
     }
 }
 
-/// Sets `height_m` and the predictions of every measured target of `scene` (matched by name).
+/// Sets `height_m` and the predictions of every measured target of `scene` (matched by name),
+/// the PSLR through `grid`'s rows as `config` cuts them ([`super::pixel_response`]).
 pub fn annotate<'a>(
     measured: impl Iterator<Item = &'a mut TargetQuality>,
     scene: &Scene,
     focuser: Focuser,
-    estimated_m: &[[f64; 3]],
-    true_m: &[[f64; 3]],
+    (estimated_m, true_m): (&[[f64; 3]], &[[f64; 3]]),
     irw_azimuth_m: f64,
+    (grid, config): (&ImageGrid, &QualityConfig),
 ) {
     let geometry = MocoGeometry::new(scene, estimated_m.to_vec());
     // One target per task: each prediction sums over its own aperture's pulses.
@@ -270,5 +277,10 @@ pub fn annotate<'a>(
             (p.residual.rms.is_finite() && p.residual.peak.is_finite()).then_some(p.residual);
         q.predicted_peak_loss_db = ok(p.peak_loss_db);
         q.predicted_irw_azimuth_m = ok(p.irw_ratio * irw_azimuth_m);
+        let response = PixelResponse::new(scene, focuser, &geometry, true_m, t);
+        q.predicted_pslr_azimuth_db =
+            predicted_pslr_azimuth_db(&response, grid, config.chip_size, config.upsample)
+                .ok()
+                .and_then(ok);
     });
 }

@@ -54,6 +54,7 @@ pub mod deskew;
 mod image;
 pub mod image_domain;
 pub mod moco_residual;
+pub mod pixel_response;
 pub mod theory;
 
 pub use cut::{CutMetrics, ISLR_CELLS, analyse_cut};
@@ -225,7 +226,7 @@ pub struct TargetQuality {
     pub peak_azimuth_m: Option<f64>,
     pub peak_slant_range_m: Option<f64>,
     /// The target's true height z, m; set by the pipeline ([`moco_residual::annotate`]). These
-    /// four are left out of the JSON when unset (an SLC scored by `sarmoco score` has no track),
+    /// five are left out of the JSON when unset (an SLC scored by `sarmoco score` has no track),
     /// and are not sweep metrics.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub height_m: Option<f64>,
@@ -238,6 +239,10 @@ pub struct TargetQuality {
     pub predicted_peak_loss_db: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub predicted_irw_azimuth_m: Option<f64>,
+    /// The azimuth PSLR of the exact response through the processor's pixels on its DEM
+    /// ([`pixel_response`]), as the scorer measures it, dB.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub predicted_pslr_azimuth_db: Option<f64>,
 }
 
 impl TargetQuality {
@@ -268,6 +273,7 @@ impl TargetQuality {
             predicted_moco_residual_rad: None,
             predicted_peak_loss_db: None,
             predicted_irw_azimuth_m: None,
+            predicted_pslr_azimuth_db: None,
         }
     }
 }
@@ -484,6 +490,7 @@ fn measure(
         predicted_moco_residual_rad: None,
         predicted_peak_loss_db: None,
         predicted_irw_azimuth_m: None,
+        predicted_pslr_azimuth_db: None,
     };
 
     let why = defocus_reasons(
