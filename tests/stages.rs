@@ -103,7 +103,7 @@ fn stages_give_the_numbers_of_run_to_the_last_digit() {
         let b = &stage_report["strategies"][0];
         assert_eq!(a["name"], b["name"]);
         // The MoCo-residual prediction (issue 18) is formed by `run` only: `score` is not
-        // handed the estimated track, so it leaves those four keys out. Everything else the
+        // handed the estimated track, so it leaves those five keys out. Everything else the
         // same.
         let strip = |v: &serde_json::Value| {
             let mut v = v.clone();
@@ -113,6 +113,7 @@ fn stages_give_the_numbers_of_run_to_the_last_digit() {
                     "predicted_moco_residual_rad",
                     "predicted_peak_loss_db",
                     "predicted_irw_azimuth_m",
+                    "predicted_pslr_azimuth_db",
                 ] {
                     t.as_object_mut().map(|o| o.remove(k));
                 }

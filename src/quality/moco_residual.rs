@@ -39,10 +39,11 @@
 //! **Predicted PSLR** (`predicted_pslr_azimuth_db`): not from this `R`, whose pixels differ
 //! from the target only by the flat linear phase, but from the exact response through the
 //! processor's own pixels on its DEM ([`super::pixel_response`]), which on an along-track
-//! slope differs from it.
+//! slope differs from it. Only for targets that focused (`ok`): where the measured PSLR is
+//! withheld, so is the predicted one.
 
 use super::pixel_response::{PixelResponse, predicted_pslr_azimuth_db};
-use super::{ImageGrid, QualityConfig, TargetQuality};
+use super::{ImageGrid, QualityConfig, TargetQuality, TargetStatus};
 use crate::moco::MocoGeometry;
 use crate::numerics::sinc::sinc;
 use crate::scene::{C_MPS, Focuser, MocoOrder, Scene, Target};
@@ -277,10 +278,14 @@ pub fn annotate<'a>(
             (p.residual.rms.is_finite() && p.residual.peak.is_finite()).then_some(p.residual);
         q.predicted_peak_loss_db = ok(p.peak_loss_db);
         q.predicted_irw_azimuth_m = ok(p.irw_ratio * irw_azimuth_m);
-        let response = PixelResponse::new(scene, focuser, &geometry, true_m, t);
-        q.predicted_pslr_azimuth_db =
-            predicted_pslr_azimuth_db(&response, grid, config.chip_size, config.upsample)
-                .ok()
-                .and_then(ok);
+        // Withheld where the measured PSLR is: a defocused response's "sidelobes" are its
+        // own main lobe's shoulders (the PSLR trap, MODEL.md §8).
+        if q.status == TargetStatus::Ok {
+            let response = PixelResponse::new(scene, focuser, &geometry, true_m, t);
+            q.predicted_pslr_azimuth_db =
+                predicted_pslr_azimuth_db(&response, grid, config.chip_size, config.upsample)
+                    .ok()
+                    .and_then(ok);
+        }
     });
 }

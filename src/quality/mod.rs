@@ -240,7 +240,7 @@ pub struct TargetQuality {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub predicted_irw_azimuth_m: Option<f64>,
     /// The azimuth PSLR of the exact response through the processor's pixels on its DEM
-    /// ([`pixel_response`]), as the scorer measures it, dB.
+    /// ([`pixel_response`]), as the scorer measures it, dB; only for focused (`ok`) targets.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub predicted_pslr_azimuth_db: Option<f64>,
 }
