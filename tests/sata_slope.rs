@@ -1,15 +1,17 @@
-//! SATA on the along-track flank of the `terrain` scene (README "Terrain"), on one synthetic
-//! range bin, without the focuser: the target `flank-early` (slope 0.364) after RCMC and
-//! second-order MoCo on the perfect DEM along the true track, its azimuth spectrum corrected
-//! by `moco::aperture::Sata` with `N` subapertures (up to 512, the exact-per-bin limit), then
-//! azimuth-compressed with the spectrum's own phase-only
-//! matched filter and the azimuth window, cut and upsampled as the scorer does.
+//! SATA on the `terrain` scene's sloped and level targets (README "Terrain"), on one synthetic
+//! range bin, without the focuser: each target after RCMC and second-order MoCo on the
+//! perfect DEM along the true track, its azimuth spectrum corrected by `moco::aperture::Sata`
+//! with `N` subapertures, then azimuth-compressed with the spectrum's own phase-only matched
+//! filter and the azimuth window, cut (64 rows) and upsampled 16× as the scorer does.
 //!
-//! `sata_on_the_flank_against_the_pixel_prediction` (ignored: ~1 min, a diagnostic): prints
-//! the azimuth PSLR for each `N`, beside the two-step image,
-//! the uncorrupted one and `predicted_pslr_azimuth_db`, and asserts only what theory fixes: the
-//! uncorrupted spectrum gives the flat theory within 0.05 dB.
-//! `cargo test --release --test sata_slope -- --ignored --nocapture`.
+//! `sata_against_the_pixel_prediction_on_one_range_bin` prints the azimuth PSLR for `N` = 8 to
+//! 512 beside the two-step image, the uncorrupted one and `predicted_pslr_azimuth_db`
+//! (`quality::pixel_response`), and asserts: the uncorrupted spectrum gives the flat theory
+//! within 0.05 dB (MODEL.md §8, the upsampling's accuracy); at the default `N`
+//! (`aperture::SUBAPERTURES`) SATA is within 0.5 dB of the prediction on the feet and the top
+//! (issue 18's bound). The steep along-track flank (`flank-early`) misses it at every `N`
+//! (README "Terrain"): printed, not asserted.
+//! `cargo test --release --test sata_slope -- --nocapture`.
 
 use num_complex::{Complex, Complex32};
 use rustfft::FftPlanner;
@@ -62,8 +64,7 @@ fn pslr_db(s: &[Complex32], row: usize, spacing_m: f64, planner: &mut FftPlanner
 }
 
 #[test]
-#[ignore = "diagnostic, about a minute: cargo test --release --test sata_slope -- --ignored"]
-fn sata_on_the_flank_against_the_pixel_prediction() {
+fn sata_against_the_pixel_prediction_on_one_range_bin() {
     let scene = scene::load(
         "terrain",
         &[
@@ -152,10 +153,15 @@ fn sata_on_the_flank_against_the_pixel_prediction() {
             let sata = aperture::Sata::new(&geometry, n, band, subapertures, 0.0, &mut planner);
             let mut s = dirty.clone();
             sata.apply(&mut s, r_t, &mut sata.scratch());
-            eprintln!(
-                "{name} SATA N = {subapertures:3}: {:.2} dB",
-                pslr_db(&compress(&s), row, spacing, &mut p64)
-            );
+            let pslr = pslr_db(&compress(&s), row, spacing, &mut p64);
+            eprintln!("{name} SATA N = {subapertures:3}: {pslr:.2} dB");
+            if subapertures == aperture::SUBAPERTURES && name != "flank-early" {
+                assert!(
+                    (pslr - predicted).abs() < 0.5,
+                    "{name}: SATA with N = {subapertures} reads {pslr:.2} dB against the \
+                     predicted {predicted:.2} dB"
+                );
+            }
         }
         flat_pslrs.push(flat);
     }
