@@ -14,7 +14,7 @@ use crate::focus::ImageGrid;
 use crate::pipeline::RunResult;
 use crate::quality::autofocus::AutofocusReport;
 use crate::quality::{TargetQuality, TargetStatus, Theory};
-use crate::scene::{Focuser, MocoOrder, Scene};
+use crate::scene::{AntennaSteering, Focuser, MocoOrder, Scene};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -110,6 +110,10 @@ pub struct SceneSummary {
     /// at broadside (0), so broadside reports are unchanged.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub squint_deg: Option<f64>,
+    /// `radar.antenna_steering` where it is not the default `"zero-doppler"` (so reports of
+    /// yaw-steered scenes are unchanged): `"body"`, the beam fixed to the airframe.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub antenna_steering: Option<&'static str>,
     pub speed_mps: f64,
     pub altitude_m: f64,
     pub duration_s: f64,
@@ -245,6 +249,8 @@ pub fn scene_summary(scene: &Scene) -> SceneSummary {
         prf_hz: scene.radar.prf_hz,
         antenna_length_m: scene.radar.antenna_length_m,
         squint_deg: (scene.radar.squint_deg != 0.0).then_some(scene.radar.squint_deg),
+        antenna_steering: (scene.radar.antenna_steering != AntennaSteering::ZeroDoppler)
+            .then(|| scene.radar.antenna_steering.name()),
         speed_mps: scene.platform.speed_mps,
         altitude_m: scene.platform.altitude_m,
         duration_s: scene.platform.duration_s,
@@ -602,8 +608,8 @@ pub fn write_markdown(path: &Path, report: &Report) -> Result<(), OutputError> {
     write_atomic(path, markdown(report).as_bytes())
 }
 
-/// report.md's line of radar, platform and processing settings (the squint only when there
-/// is one, so broadside reports are unchanged).
+/// report.md's line of radar, platform and processing settings (the squint and the antenna
+/// steering only when they are not the defaults, so default reports are unchanged).
 fn radar_line(s: &SceneSummary) -> String {
     format!(
         "X = {:.3} GHz, B = {:.1} MHz, fs = {:.1} MHz, PRF = {} Hz{}, v = {} m/s, H = {} m, \
@@ -613,7 +619,9 @@ fn radar_line(s: &SceneSummary) -> String {
         s.sample_rate_hz / 1e6,
         s.prf_hz,
         s.squint_deg
-            .map_or(String::new(), |q| format!(", squint {q}°")),
+            .map_or(String::new(), |q| format!(", squint {q}°"))
+            + &s.antenna_steering
+                .map_or(String::new(), |a| format!(", antenna steering `{a}`")),
         s.speed_mps,
         s.altitude_m,
         s.n_pulses,
@@ -661,6 +669,33 @@ mod tests {
                 line.contains("squint 15°"),
                 squint.is_some(),
                 "{name}: {line}"
+            );
+        }
+    }
+
+    /// A body-fixed antenna is in both reports; the default steering in neither.
+    #[test]
+    fn the_antenna_steering_is_reported_only_when_it_is_body() {
+        for (sets, steering) in [
+            (vec![], None),
+            (
+                vec!["radar.antenna_steering=\"body\"".to_string()],
+                Some("body"),
+            ),
+        ] {
+            let scene = crate::scene::load("ideal", &sets).unwrap();
+            let summary = scene_summary(&scene);
+            let json = serde_json::to_value(&summary).unwrap();
+            assert_eq!(
+                json.get("antenna_steering").and_then(|v| v.as_str()),
+                steering,
+                "{sets:?}"
+            );
+            let line = radar_line(&summary);
+            assert_eq!(
+                line.contains("antenna steering `body`"),
+                steering.is_some(),
+                "{sets:?}: {line}"
             );
         }
     }
