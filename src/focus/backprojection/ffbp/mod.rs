@@ -38,10 +38,10 @@
 //! per-target IRW, PSLR and phase differences are measured in `tests/ffbp.rs`.
 //!
 //! **Kernels** ([`FfbpKernels`]). By default stage 0 runs on the fast exact path's
-//! vectorised per-pixel loop (`ffbp/stage0.rs`: f64 tile centres, exact f32 offsets, the same
-//! error bound) and the merges on a vectorised row kernel (`ffbp/merge.rs`: taps from a table,
+//! vectorised per-pixel loop (`ffbp/stage0.rs`: f64 tile centres, exact f32 offsets, tiles of
+//! many subimage rows within the same error bound) and the merges on a vectorised row kernel (`ffbp/merge.rs`: taps from a table,
 //! f64 ranges, polynomial phasors); `ffbp/reference.rs` keeps the f64 loops they
-//! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−91.2 dB).
+//! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−92.3 dB).
 //!
 //! **Cost.** A stage with subapertures of `L` pulses holds `N_pulses / L` subimages of
 //! about `A / Δx_s` rows (`A` the footprint, about the aperture) by `N_cols` columns: the
@@ -53,8 +53,13 @@
 //! of 16 pulses, so stage 0's pairs fall only from 0.026 to 0.016 per pulse and metre as
 //! `first_pulses` goes from 16 to 4, while the early merges' samples grow as `1 / L`: on the
 //! wide chip of `examples/ffbp_ratio.rs` 16 and 8 pulses tie, 4 is slower (with merges of 2
-//! or 4), so the defaults stay. Stage 0 is then about nine tenths of the time (perf), the
-//! per-pixel loop of the exact path. Measured in README, "Backprojection" (the `/ffbp` paragraphs).
+//! or 4), so the defaults stay. Stage 0's tiles hold up to 16 rows × 8 columns
+//! (`ffbp/stage0.rs`, "How many rows"), not one row of 16, which made stage 0 1.8× faster on
+//! that chip. What is left there (wall-clock probes, one thread): the exact path's upsampling
+//! in `Projector::prepare` 0.16 s, stage 0 0.06 s, merges 0.04 s, so the upsampling, shared
+//! with exact BP, now bounds the ratio to exact BP below 8×; on the whole `paper` grid (perf)
+//! stage 0 is 38 % of the run, the merges 24 %, the upsampling 21 %. Measured in README,
+//! "Backprojection" (the `/ffbp` paragraphs).
 //!
 //! Assumptions: those of the exact path (parent module doc: stop and go, ground plane
 //! `z = 0`); the track's along-track coordinate advances by about `v / PRF` per pulse, which
@@ -223,7 +228,8 @@ pub(crate) fn sum(
         .collect();
     let dx0 = plan.spacing(l0);
     let table = fast::weight_table_f32(projector);
-    let (rows_per_tile, tiles) = stage0::templates(projector, prepared, dx0);
+    let rows_per_tile = stage0::rows_per_tile(projector, prepared, dx0, r_min);
+    let tiles = stage0::templates(prepared, dx0, rows_per_tile);
     let path = SimdPath::best();
     let stage0: Vec<(Subimage, u64)> = spans
         .par_iter()

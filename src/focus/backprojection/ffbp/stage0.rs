@@ -9,12 +9,29 @@
 //!
 //! **Tiles.** The subimages' rows lie on multiples of `Δx_0` (`footprint` in the parent), so
 //! a tile's pixel offsets from its centre do not depend on which rows it covers: one tile is
-//! built per group of [`fast::TILE_COLS`] columns and `rows_per_tile` rows and moved along
-//! track from row block to row block. `rows_per_tile` keeps the tile's along-track extent
-//! within the exact path's, `(TILE_ROWS − 1)` output rows, so that the f32 error bound of the
-//! exact path's module doc (rounding at most `3·2⁻²⁴ |δ|`) holds with the same `|δ|`; at the
-//! default grid `Δx_0 ≈ 9.6 m`, so a tile is one row of 16 columns (|δ| ≤ 6.3 m). Rows past
-//! the subimage's last, in its last block, are formed and dropped.
+//! built per group of [`TILE_COLS`] columns and `rows_per_tile` rows and moved along track
+//! from row block to row block. Rows past the subimage's last, in its last block, are formed
+//! and dropped.
+//!
+//! **How many rows.** The loop's per-pulse constants (f64 centre range, series and weight
+//! checks) cost about as much as a few dozen pixels, so a tile must hold many: one row of 16
+//! columns (the layout before, when the tile's along-track extent was held to the exact path's
+//! 3.75 m, one row at `Δx_0 ≈ 9.6 m`) spent half of stage 0 outside the pixel loop. The
+//! exact path's f32 bound (its module doc: `R − R_c` within `3·2⁻²⁴ |δ|`) comes from the
+//! roundings of `n = 2 a·δ + |δ|²`, each at most `2⁻²⁴` of the sum of the terms' magnitudes,
+//! `2(|a_x||δ_x| + |a_y||δ_y|) + |δ|²` on flat ground, divided by `2 R_c`. For the pulses whose
+//! main lobe reaches the tile `|a_x| / R_c ≤ s = ((1 + |u_c|)/(La/λ))(1 + |δ|/R_c) + x_half /
+//! r_min` (0.034 at the default scene), while `|a_y| ≤ R_c`, so `|δ|` may be replaced by
+//! `B = x_half s + y_half + |δ|² / (2 r_min)` ([`bound_length_m`]): a subimage row's along-track
+//! offset enters scaled by `s`, not one for one. [`rows_per_tile`] takes the most rows (up to
+//! [`fast::TILE_ROWS`]) with `B` no larger than the exact path's own tile's `|δ|` (16 × 16
+//! output pixels, 6.5 m on the wide chip of `examples/ffbp_ratio.rs`), so the exact path's
+//! bound, −64 dB, holds unchanged. There that is 16 rows of 8 columns (`Δx_0` 9.67 m,
+//! `x_half` 72.5 m, `y_half` 3.37 m, `s` 0.0335, `B` 6.06 m): 128 pixels per tile, and stage 0 of `examples/ffbp_ratio.rs` ran 1.8×
+//! faster than with tiles of one row of 16 (README, "Backprojection", the `/ffbp` paragraphs).
+//! The AVX2 loop's range series and weight quadratic are checked per pulse and tile on the
+//! tile's own `|δ|` (`fast::range_series_allowed`, `fast::weight_quadratic`) and fall back to
+//! the exact quotient and the table where the larger tile needs it.
 //!
 //! The reference is [`super::reference::stage0_row`] (f64, libm, one pixel-pulse at a time).
 
@@ -23,25 +40,65 @@ use crate::focus::backprojection::fast::{self, SimdPath, Tile, TileSums};
 use crate::focus::backprojection::{Prepared, Projector};
 use crate::numerics::phasor::cos_sin;
 
-/// The tiles of a stage whose rows are `dx_m` apart: `(rows per tile, one tile per column
-/// group, built at rows 0, dx, …)`.
-pub(crate) fn templates(
+/// Columns per stage-0 tile (module doc, "Tiles").
+pub(crate) const TILE_COLS: usize = 8;
+
+/// The length that takes the place of `|δ|` in the exact path's f32 bound (module doc,
+/// "Tiles"), for a tile of along-track half span `x_half_m` and ground-range half span
+/// `y_half_m` on flat ground, at slant ranges of at least `r_min_m`, from pulses with
+/// `|a_x| / R_c ≤ s`: `x_half s + y_half + (x_half² + y_half²) / (2 r_min)`.
+pub(crate) fn bound_length_m(x_half_m: f64, y_half_m: f64, s: f64, r_min_m: f64) -> f64 {
+    x_half_m * s + y_half_m + (x_half_m * x_half_m + y_half_m * y_half_m) / (2.0 * r_min_m)
+}
+
+/// The largest ground-range half span of the region's columns cut into groups of `cols`.
+fn y_half_m(ground: &[Option<f64>], cols: usize) -> f64 {
+    fast::split(ground.len(), cols)
+        .into_iter()
+        .map(|g| {
+            let ys: Vec<f64> = ground[g].iter().flatten().copied().collect();
+            match (ys.first(), ys.last()) {
+                (Some(a), Some(b)) => 0.5 * (b - a).abs(),
+                _ => 0.0,
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Rows per stage-0 tile at row spacing `dx_m` (module doc, "Tiles"): the most, up to
+/// [`fast::TILE_ROWS`], whose [`bound_length_m`] stays within the `|δ|` of the exact path's
+/// own tile (`TILE_ROWS × fast::TILE_COLS` output pixels), so that its error bound holds.
+pub(crate) fn rows_per_tile(
     projector: &Projector,
     prepared: &Prepared,
     dx_m: f64,
-) -> (usize, Vec<Tile>) {
-    let extent_m = (fast::TILE_ROWS - 1) as f64 * projector.grid.azimuth_spacing_m;
-    let rows = ((extent_m / dx_m).floor() as usize + 1).clamp(1, fast::TILE_ROWS);
+    r_min_m: f64,
+) -> usize {
+    let exact_x_half = 0.5 * (fast::TILE_ROWS - 1) as f64 * projector.grid.azimuth_spacing_m;
+    let exact_delta = exact_x_half.hypot(y_half_m(&prepared.ground, fast::TILE_COLS));
+    let y_half = y_half_m(&prepared.ground, TILE_COLS);
+    let sin_max = (1.0 + projector.u_centre.abs()) / projector.u_per_sin;
+    let fits = |rows: usize| {
+        let x_half = 0.5 * (rows - 1) as f64 * dx_m;
+        let reach = x_half.hypot(y_half);
+        let s = sin_max * (1.0 + reach / r_min_m) + x_half / r_min_m;
+        bound_length_m(x_half, y_half, s, r_min_m) <= exact_delta
+    };
+    (1..=fast::TILE_ROWS).rev().find(|&r| fits(r)).unwrap_or(1)
+}
+
+/// The tiles of a stage whose rows are `dx_m` apart, `rows` rows of [`TILE_COLS`] columns each,
+/// one per column group, built at rows 0, dx, ….
+pub(crate) fn templates(prepared: &Prepared, dx_m: f64, rows: usize) -> Vec<Tile> {
     let xs: Vec<f64> = (0..rows).map(|a| a as f64 * dx_m).collect();
-    let tiles = fast::split(prepared.ground.len(), fast::TILE_COLS)
+    fast::split(prepared.ground.len(), TILE_COLS)
         .into_iter()
         .filter_map(|cols| {
             Tile::at(&xs, 0..rows, cols, |_, j| {
                 prepared.ground[j].map(|y| [y, 0.0])
             })
         })
-        .collect();
-    (rows, tiles)
+        .collect()
 }
 
 /// Fills `sub` (its rows `x0_m + i dx_m`, zero data) with the demodulated backprojection of
