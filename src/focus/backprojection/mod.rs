@@ -411,6 +411,25 @@ fn focus_with<'a>(
     Ok((Slc { grid, data: image }, pairs))
 }
 
+/// `n` zero samples from the allocator's zeroed pages, not written by this thread: the
+/// upsampled window of a `full` row block is some 2·10⁸ bytes, and `vec![Complex32::ZERO; n]`
+/// writes them all on one core before the parallel upsampling overwrites every sample
+/// (perf of `run paper --strategies truth/ffbp --set processing.bp_region=full`: 9 % of the
+/// run). `vec![0.0f32; 2n]` asks for zeroed memory instead (`calloc`), whose pages are
+/// cleared as the workers first touch them.
+fn zeroed_samples(n: usize) -> Vec<Complex32> {
+    let floats = vec![0.0f32; 2 * n];
+    if floats.capacity() != 2 * n {
+        return vec![Complex32::new(0.0, 0.0); n];
+    }
+    let mut floats = std::mem::ManuallyDrop::new(floats);
+    // SAFETY: `Complex32` is `repr(C)` `{re: f32, im: f32}`: the same alignment as `f32` and
+    // twice its size, so `2n` zero floats (capacity exactly `2n`, checked) are `n` zero
+    // samples, and the allocation's layout (`8n` bytes, align 4) is the one `Vec<Complex32>`
+    // of capacity `n` frees.
+    unsafe { Vec::from_raw_parts(floats.as_mut_ptr() as *mut Complex32, n, n) }
+}
+
 /// Everything one pixel-pulse sum needs, computed once per image.
 pub(crate) struct Projector<'a> {
     spectrum: &'a RangeSpectrum,
@@ -629,7 +648,7 @@ impl<'a> Projector<'a> {
         // Upsampled compressed pulses p0..p1, the window s_lo..s_hi of each.
         let n_rg = self.spectrum.grid.n_rg;
         let spectra = self.spectrum.pulses(p0..p1);
-        let mut pulses = vec![Complex32::new(0.0, 0.0); (p1 - p0) * window_len];
+        let mut pulses = zeroed_samples((p1 - p0) * window_len);
         pulses.par_chunks_mut(window_len).enumerate().for_each_init(
             || self.upsampler.scratch(),
             |work, (i, dst)| {
