@@ -530,8 +530,8 @@ pub(crate) fn sum_on(
     let row_tiles = split(region.rows.len(), TILE_ROWS);
     let mut units: Vec<Vec<Tile>> = Vec::new();
     for cols in split(region.cols.len(), TILE_COLS) {
-        for run in row_tiles.chunks(TILES_PER_UNIT) {
-            let tiles: Vec<Tile> = run
+        for run in split(row_tiles.len(), TILES_PER_UNIT) {
+            let tiles: Vec<Tile> = row_tiles[run]
                 .iter()
                 .filter_map(|rows| {
                     Tile::new(projector, prepared, region, rows.clone(), cols.clone())

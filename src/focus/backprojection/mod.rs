@@ -105,8 +105,8 @@
 //! 3.28·10⁸ pixel-pulse pairs. The pairs actually summed (`|u| ≤ 1`) are counted and reported
 //! as `timings_s.bp_pixel_pulses`, the seconds as `timings_s.bp_focus`. Measured on one
 //! thread of the shared two-core machine (`cargo run --release --example bp_throughput`,
-//! one `ideal` chip, upsampling included): the fast path 1.2·10⁸ pairs per CPU-second, the
-//! reference 2.5·10⁷, 4.7× slower.
+//! one `ideal` chip, upsampling included, machine idle): the fast path 2.5·10⁸ pairs per
+//! CPU-second, the reference 2.6·10⁷, 9.6× slower (README, "Backprojection").
 //!
 //! Assumptions: stop and go; targets on the ground plane `z = 0` (a target above it is imaged
 //! with a small, motion-dependent error); the estimated track's `x` is the along-track
