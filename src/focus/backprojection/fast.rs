@@ -33,10 +33,11 @@
 //!
 //! **Vectorisation.** The per-pixel loop is plain Rust over structure-of-arrays tiles, with no
 //! branch and no bounds check, so LLVM vectorises it, gathers included. On x86-64 the same
-//! code is compiled for AVX-512 (16 f32 lanes) where the CPU has it, and runs portable
-//! elsewhere, as `numerics::phasor` does; Rust contracts no multiply-add into an FMA and every
+//! code is also compiled for AVX-512 (16 f32 lanes), and runs portable where neither that
+//! nor AVX2 + FMA is there; Rust contracts no multiply-add into an FMA and every
 //! operation is per lane, so those two give bit-identical sums. With AVX2 + FMA the loop is
-//! `backprojection::fast_avx2`'s, written in intrinsics: each pixel's four taps by one load and a
+//! `backprojection::fast_avx2`'s, written in intrinsics, and [`SimdPath::best`] takes it
+//! even where AVX-512 is there (twice as fast on an AVX-512 EPYC, [`SimdPath::best`]): each pixel's four taps by one load and a
 //! transpose instead of gathers, FMAs, two passes per tile, the weight from a quadratic where
 //! [`weight_quadratic`] allows, and `R − R_c` from a series where [`range_series_allowed`].
 //! Its sums agree with the portable ones within the loop's error bound (test
@@ -179,17 +180,21 @@ pub enum SimdPath {
 }
 
 impl SimdPath {
-    /// The widest path this CPU runs.
+    /// The fastest path this CPU runs: the AVX2 intrinsics where the CPU has AVX2 and FMA,
+    /// even on a CPU with AVX-512, whose path is only LLVM's vectorisation of the portable
+    /// loop (16 lanes, with gathers): on this project's AMD EPYC with AVX-512
+    /// (`cargo run --release --example bp_throughput -- 3`, one thread) it gave 2.18·10⁸
+    /// pixel-pulses per CPU-second against the AVX2 loop's 4.57·10⁸.
     pub fn best() -> Self {
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                return SimdPath::Avx512;
-            }
             if std::arch::is_x86_feature_detected!("avx2")
                 && std::arch::is_x86_feature_detected!("fma")
             {
                 return SimdPath::Avx2;
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return SimdPath::Avx512;
             }
         }
         SimdPath::Portable
