@@ -312,9 +312,8 @@ fn tile_case() -> (TilePixels, Pulses, Vec<Complex32>, Vec<f32>) {
     (px, consts, data, table)
 }
 
-/// The AVX-512 path is the portable loop compiled wider: per lane, no FMA, so its sums are the
-/// portable path's bit for bit. The AVX2 path is written out (`fast_avx2`: FMAs, the range
-/// series): each of its pixel-pulse terms is within the loop's 6·10⁻⁴ of the f64 sum, as the
+/// The AVX2 and AVX-512 paths are written out (`fast_avx2`, `fast_avx512`: FMAs, the range
+/// series): each of their pixel-pulse terms is within the loop's 6·10⁻⁴ of the f64 sum, as the
 /// portable one's is (`the_loop_follows_an_f64_evaluation_of_the_same_sum`), so over `P` pulses
 /// the two sums differ by at most `2 · 6·10⁻⁴ · P`; the lobe counts are equal.
 #[test]
@@ -347,15 +346,6 @@ fn every_simd_path_gives_the_portable_sums() {
             continue;
         }
         let got = run(path);
-        if path == SimdPath::Avx512 {
-            assert!(
-                got == want,
-                "{path:?} differs from the portable path: first differing pixel {:?}",
-                (0..want.0.len()).find(|&i| got.0[i] != want.0[i] || got.1[i] != want.1[i])
-            );
-            eprintln!("{path:?}: bit-identical to portable ({formed} pixel-pulses)");
-            continue;
-        }
         assert_eq!(
             got.2, want.2,
             "{path:?}: lobe counts differ from the portable path"

@@ -32,16 +32,14 @@
 //!   the sum), scaled by `sqrt(K_a)/PRF` in f64 at the end.
 //!
 //! **Vectorisation.** The per-pixel loop is plain Rust over structure-of-arrays tiles, with no
-//! branch and no bounds check, so LLVM vectorises it, gathers included. On x86-64 the same
-//! code is also compiled for AVX-512 (16 f32 lanes), and runs portable where neither that
-//! nor AVX2 + FMA is there; Rust contracts no multiply-add into an FMA and every
-//! operation is per lane, so those two give bit-identical sums. With AVX2 + FMA the loop is
-//! `backprojection::fast_avx2`'s, written in intrinsics, and [`SimdPath::best`] takes it
-//! even where AVX-512 is there (twice as fast on an AVX-512 EPYC, [`SimdPath::best`]): each pixel's four taps by one load and a
+//! branch and no bounds check, so LLVM vectorises it, gathers included; it runs where the CPU
+//! has neither of the two loops written in intrinsics. With AVX2 + FMA the loop is
+//! `backprojection::fast_avx2`'s, eight pixels per step, and with AVX-512F
+//! `backprojection::fast_avx512`'s, sixteen: each pixel's four taps by one load and a
 //! transpose instead of gathers, FMAs, two passes per tile, the weight from a quadratic where
 //! [`weight_quadratic`] allows, and `R − R_c` from a series where [`range_series_allowed`].
-//! Its sums agree with the portable ones within the loop's error bound (test
-//! `every_simd_path_gives_the_portable_sums`).
+//! Their sums agree with the portable ones within the loop's error bound (test
+//! `every_simd_path_gives_the_portable_sums`). [`SimdPath::best`] gives the measured speeds.
 //!
 //! **Memory.** Per tile: seven f32 arrays of at most 256 pixels; per region: the parent's
 //! upsampled window (bounded by its row blocks), and the weight table (128 kB).
@@ -180,21 +178,21 @@ pub enum SimdPath {
 }
 
 impl SimdPath {
-    /// The fastest path this CPU runs: the AVX2 intrinsics where the CPU has AVX2 and FMA,
-    /// even on a CPU with AVX-512, whose path is only LLVM's vectorisation of the portable
-    /// loop (16 lanes, with gathers): on this project's AMD EPYC with AVX-512
-    /// (`cargo run --release --example bp_throughput -- 3`, one thread) it gave 2.18·10⁸
-    /// pixel-pulses per CPU-second against the AVX2 loop's 4.57·10⁸.
+    /// The fastest path this CPU runs: the AVX-512F intrinsics ([`super::fast_avx512`]), else
+    /// the AVX2 + FMA ones ([`super::fast_avx2`]), else portable. On this project's AMD EPYC
+    /// with AVX-512 (`cargo run --release --example bp_throughput -- 3`, one thread, load
+    /// average 4.6) they gave 6.68·10⁸ and 4.61·10⁸ pixel-pulses per CPU-second, and LLVM's
+    /// own AVX-512 build of the portable loop, which `Avx512` ran before, 2.18·10⁸.
     pub fn best() -> Self {
         #[cfg(target_arch = "x86_64")]
         {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return SimdPath::Avx512;
+            }
             if std::arch::is_x86_feature_detected!("avx2")
                 && std::arch::is_x86_feature_detected!("fma")
             {
                 return SimdPath::Avx2;
-            }
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                return SimdPath::Avx512;
             }
         }
         SimdPath::Portable
@@ -277,6 +275,12 @@ unsafe fn accumulate_avx512(
     acc_im: &mut [f32],
     count: &mut [f32],
 ) {
+    if px.dx.len().is_multiple_of(16) {
+        // SAFETY: the CPU has AVX-512F (this function's feature); `accumulate_on` checked the
+        // lengths and the last tap, and the length is a multiple of 16.
+        unsafe { super::fast_avx512::accumulate(px, consts, data, table, acc_re, acc_im, count) };
+        return;
+    }
     accumulate_portable(px, consts, data, table, acc_re, acc_im, count);
 }
 

@@ -129,6 +129,7 @@ use std::ops::Range;
 mod beam;
 pub mod fast;
 mod fast_avx2;
+mod fast_avx512;
 pub mod ffbp;
 mod prepare;
 pub(crate) use prepare::Prepared;
