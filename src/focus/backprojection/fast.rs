@@ -178,8 +178,8 @@ pub enum SimdPath {
 }
 
 impl SimdPath {
-    /// The fastest path this CPU runs: the AVX-512F intrinsics ([`super::fast_avx512`]), else
-    /// the AVX2 + FMA ones ([`super::fast_avx2`]), else portable. On this project's AMD EPYC
+    /// The fastest path this CPU runs: the AVX-512F intrinsics (`backprojection::fast_avx512`), else
+    /// the AVX2 + FMA ones (`backprojection::fast_avx2`), else portable. On this project's AMD EPYC
     /// with AVX-512 (`cargo run --release --example bp_throughput -- 3`, one thread, load
     /// average 4.6) they gave 6.68·10⁸ and 4.61·10⁸ pixel-pulses per CPU-second, and LLVM's
     /// own AVX-512 build of the portable loop, which `Avx512` ran before, 2.18·10⁸.
