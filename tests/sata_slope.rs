@@ -16,6 +16,7 @@
 use num_complex::{Complex, Complex32};
 use rustfft::FftPlanner;
 use sarmoco::focus::ImageGrid;
+use sarmoco::moco::aperture::{ApertureResidual, residual_on_dem_m};
 use sarmoco::moco::{MocoGeometry, aperture};
 use sarmoco::numerics::fft::bin_frequency_hz;
 use sarmoco::numerics::sinc::sinc;
@@ -63,8 +64,41 @@ fn pslr_db(s: &[Complex32], row: usize, spacing_m: f64, planner: &mut FftPlanner
         .pslr_db
 }
 
+/// The nominal mapping's phase error along one target's aperture (`moco::aperture`'s DEM
+/// submodule): at pulse `k` the target's energy is at its actual Doppler, `sin φ_T − (dδr_T/dt)
+/// / v`; the nominal mapping applies there the residual of the DEM point at that angle
+/// instead of `δr_T`. Returns the applied residual per pulse (0 outside the aperture).
+fn nominal_mapping_residual_m(
+    geometry: &MocoGeometry,
+    dem: &sarmoco::scene::topography::Dem,
+    target: &[f64; 3],
+    r_t: f64,
+    residual_m: &[f64],
+) -> Vec<f64> {
+    let res = ApertureResidual::new(geometry);
+    let (v, prf) = (geometry.speed_mps, geometry.prf_hz);
+    (0..residual_m.len())
+        .map(|k| {
+            let (Some(&before), Some(&after)) =
+                (residual_m.get(k.wrapping_sub(1)), residual_m.get(k + 1))
+            else {
+                return 0.0;
+            };
+            let rate_mps = (after - before) * prf / 2.0;
+            let nominal = geometry.nominal_m(k);
+            let sin_t = (target[0] - nominal[0]) / dist(&nominal, target);
+            let s = sin_t - rate_mps / v;
+            residual_on_dem_m(&res, dem, k as f64, r_t, s / (1.0 - s * s).sqrt(), Some(0))
+        })
+        .collect()
+}
+
+/// Along-track slopes from which SATA misses its ideal by more than 0.5 dB at the default `N`
+/// (README "Terrain": flank-early, 0.364).
+const STEEP_SLOPE: f64 = 0.3;
+
 #[test]
-fn sata_against_the_pixel_prediction_on_one_range_bin() {
+fn sata_against_its_ideal_on_one_range_bin() {
     let scene = scene::load(
         "terrain",
         &[
@@ -78,9 +112,9 @@ fn sata_against_the_pixel_prediction_on_one_range_bin() {
     let truth = track.position_m.clone();
     let n = truth.len();
     let geometry = MocoGeometry::new(&scene, truth.clone());
-    let mut flat_pslrs = Vec::new();
-    for name in ["flank-early", "foot-early", "foot-late", "top"] {
-        let t = scene.targets.iter().find(|t| t.name == name).unwrap();
+    let mut table = Vec::new();
+    for t in &scene.targets {
+        let name = t.name.as_str();
         let target = t.position_m;
         let r_t = scene.closest_range_m(t);
         let (v, prf) = (scene.platform.speed_mps, scene.radar.prf_hz);
@@ -91,24 +125,51 @@ fn sata_against_the_pixel_prediction_on_one_range_bin() {
         // `moco_residual`, directly per pulse.
         let mut clean = vec![Complex32::new(0.0, 0.0); n];
         let mut dirty = clean.clone();
+        let mut residual_m = vec![None; n];
+        let mut every_residual_m = vec![0.0; n];
         for k in 0..n {
             let nominal = geometry.nominal_m(k);
             let r_nom = dist(&nominal, &target);
             let u = la * (target[0] - truth[k][0]) / dist(&truth[k], &target) / lambda;
+            let residual = (dist(&truth[k], &target) - r_nom) - geometry.los_error_m(k, r_t);
+            every_residual_m[k] = residual;
             if u.abs() > 1.0 {
                 continue;
             }
-            let residual = (dist(&truth[k], &target) - r_nom) - geometry.los_error_m(k, r_t);
+            residual_m[k] = Some(residual);
             let amp = sinc(u).powi(2);
             let c = Complex::from_polar(amp, -k_rad * r_nom);
             let d = Complex::from_polar(amp, -k_rad * (r_nom + residual));
             clean[k] = Complex32::new(c.re as f32, c.im as f32);
             dirty[k] = Complex32::new(d.re as f32, d.im as f32);
         }
+        // Lead's hypothesis (1): the direct per-target correction `exp(+jk δr_T)` in time.
+        let direct: Vec<Complex32> = dirty
+            .iter()
+            .zip(&residual_m)
+            .map(|(d, r)| d * Complex::from_polar(1.0, (k_rad * r.unwrap_or(0.0)) as f32))
+            .collect();
+        // Hypothesis (2): the nominal mapping's error alone, `exp(jk (applied − δr_T))` on the
+        // clean echo.
+        let applied =
+            nominal_mapping_residual_m(&geometry, &geometry.dem, &target, r_t, &every_residual_m);
+        let mut mapping_error_rad = Vec::new();
+        let mut modelled: Vec<Complex32> = (0..n)
+            .map(|k| {
+                let Some(r) = residual_m[k] else {
+                    return clean[k];
+                };
+                let e = k_rad * (applied[k] - r);
+                mapping_error_rad.push(e);
+                clean[k] * Complex::from_polar(1.0, e as f32)
+            })
+            .collect();
         let mut planner = FftPlanner::<f32>::new();
         let fft = planner.plan_fft_forward(n);
-        fft.process(&mut clean);
-        fft.process(&mut dirty);
+        let mut direct = direct;
+        for s in [&mut clean, &mut dirty, &mut direct, &mut modelled] {
+            fft.process(s);
+        }
         // The phase-only matched filter of the clean spectrum, times the azimuth window.
         let band = scene.azimuth_band_hz();
         let window = &scene.processing.azimuth_window;
@@ -129,8 +190,16 @@ fn sata_against_the_pixel_prediction_on_one_range_bin() {
         let row = 0;
         let mut p64 = FftPlanner::<f64>::new();
         let spacing = v / prf;
-        let flat = pslr_db(&compress(&clean), row, spacing, &mut p64);
-        let two_step = pslr_db(&compress(&dirty), row, spacing, &mut p64);
+        let pslr =
+            |s: &[Complex32], p64: &mut FftPlanner<f64>| pslr_db(&compress(s), row, spacing, p64);
+        let flat = pslr(&clean, &mut p64);
+        let two_step = pslr(&dirty, &mut p64);
+        let direct = pslr(&direct, &mut p64);
+        let modelled = pslr(&modelled, &mut p64);
+        let error_rms = (mapping_error_rad.iter().map(|e| e * e).sum::<f64>()
+            / mapping_error_rad.len() as f64)
+            .sqrt();
+        let error_peak = mapping_error_rad.iter().fold(0.0f64, |a, e| a.max(e.abs()));
         let grid = ImageGrid {
             n_az: n,
             n_rg: 1,
@@ -139,37 +208,100 @@ fn sata_against_the_pixel_prediction_on_one_range_bin() {
             range_origin_m: 0.0,
             range_spacing_m: 1.0,
         };
-        let response = PixelResponse::new(&scene, Focuser::RangeDoppler, &geometry, &truth, t);
-        let predicted = predicted_pslr_azimuth_db(&response, &grid, 64, 16).unwrap();
+        let bp = PixelResponse::new(&scene, Focuser::Backprojection, &geometry, &truth, t);
+        let bp_pixels = predicted_pslr_azimuth_db(&bp, &grid, 64, 16).unwrap();
         eprintln!(
-            "{name}: theory {:.2} dB; uncorrupted {flat:.2}; two-step {two_step:.2}; \
-             predicted (pixels on the DEM) {predicted:.2}",
+            "{name}: theory {:.2} dB; uncorrupted {flat:.2}; two-step {two_step:.2}; direct \
+             per-target correction {direct:.2}; backprojection's pixel prediction \
+             {bp_pixels:.2}; the nominal mapping's error alone {modelled:.2} (its phase \
+             {error_rms:.4} rad RMS, {error_peak:.4} peak)",
             theory.pslr_azimuth_db
         );
-        // Up to N = 512 (Δ ≈ 1 Hz, far below the stationary-phase spread √K_a ≈ 12 Hz): the
-        // limit of the exact-per-bin operator, whose own reference (`apply_reference`) is for flat
-        // ground only.
-        for subapertures in [8, 16, 32, 64, 128, 256, 512] {
-            let sata = aperture::Sata::new(&geometry, n, band, subapertures, 0.0, &mut planner);
-            let mut s = dirty.clone();
-            sata.apply(&mut s, r_t, &mut sata.scratch());
-            let pslr = pslr_db(&compress(&s), row, spacing, &mut p64);
-            eprintln!("{name} SATA N = {subapertures:3}: {pslr:.2} dB");
-            if subapertures == aperture::SUBAPERTURES && name != "flank-early" {
-                assert!(
-                    (pslr - predicted).abs() < 0.5,
-                    "{name}: SATA with N = {subapertures} reads {pslr:.2} dB against the \
-                     predicted {predicted:.2} dB"
-                );
+        let slope = {
+            let h = |x: f64| scene.topography.height_m(x, target[1]);
+            ((h(target[0] + 1.0) - h(target[0] - 1.0)) / 2.0).abs()
+        };
+        let mut by_n = Vec::new();
+        for subapertures in [8, 16, 32, 64, 128] {
+            // [nominal, Doppler mapping] × [PSLR dB, in-band relative error].
+            let mut got = [[0.0; 2]; 2];
+            for (steps, g) in [0, aperture::DOPPLER_STEPS].into_iter().zip(&mut got) {
+                let sata = aperture::Sata::new(&geometry, n, band, subapertures, 0.0, &mut planner)
+                    .with_doppler_steps(steps);
+                let mut s = dirty.clone();
+                sata.apply(&mut s, r_t, &mut sata.scratch());
+                let (mut e2, mut c2) = (0.0f64, 0.0f64);
+                for b in (0..n).filter(|&b| filter[b].norm() > 0.0) {
+                    e2 += (s[b] - clean[b]).norm_sqr() as f64;
+                    c2 += clean[b].norm_sqr() as f64;
+                }
+                *g = [pslr(&s, &mut p64), (e2 / c2).sqrt()];
             }
+            eprintln!(
+                "{name} SATA N = {subapertures:3}: nominal mapping {:.2} dB (in-band error \
+                 {:.2e}), Doppler mapping {:.2} dB ({:.2e})",
+                got[0][0], got[0][1], got[1][0], got[1][1]
+            );
+            by_n.push((subapertures, got));
         }
-        flat_pslrs.push(flat);
+        table.push((
+            name.to_string(),
+            slope,
+            flat,
+            direct,
+            bp_pixels,
+            modelled,
+            by_n,
+        ));
     }
-    for flat in flat_pslrs {
+    eprintln!(
+        "\ntarget | slope | uncorrupted | direct | BP pixels | nominal mapping's error alone | \
+         SATA N: nominal / Doppler mapping (dB)"
+    );
+    for (name, slope, flat, direct, bp, modelled, by_n) in &table {
+        let cells: Vec<String> = by_n
+            .iter()
+            .map(|(n, g)| format!("{n}: {:.2} / {:.2}", g[0][0], g[1][0]))
+            .collect();
+        eprintln!(
+            "{name:<12} | {slope:.3} | {flat:.2} | {direct:.2} | {bp:.2} | {modelled:.2} | {}",
+            cells.join(" | ")
+        );
+    }
+    for (name, slope, flat, direct, _, _, by_n) in &table {
         assert!(
             (flat - theory.pslr_azimuth_db).abs() < 0.05,
-            "the uncorrupted spectrum gives {flat:.2} dB against theory {:.2} dB",
+            "{name}: the uncorrupted spectrum gives {flat:.2} dB against theory {:.2} dB",
             theory.pslr_azimuth_db
         );
+        // SATA's ideal (hypothesis 1 of README "Terrain"): the target's own echo corrected.
+        assert!(
+            (direct - flat).abs() < 0.05,
+            "{name}: the direct per-target correction gives {direct:.2} dB, the uncorrupted \
+             spectrum {flat:.2} dB"
+        );
+        let (_, [nominal, doppler]) = by_n
+            .iter()
+            .find(|(n, _)| *n == aperture::SUBAPERTURES)
+            .copied()
+            .unwrap();
+        if *slope < STEEP_SLOPE {
+            assert!(
+                (doppler[0] - flat).abs() < 0.5,
+                "{name}: SATA with N = {} reads {:.2} dB against its ideal {flat:.2} dB",
+                aperture::SUBAPERTURES,
+                doppler[0]
+            );
+        } else {
+            // The steep flank misses the bound (README "Terrain"); the Doppler mapping must
+            // still remove the nominal mapping's error (measured: 1.23·10⁻² to 8.7·10⁻³).
+            assert!(
+                doppler[1] < 0.8 * nominal[1],
+                "{name}: the Doppler mapping leaves {:.2e} of in-band error, the nominal one \
+                 {:.2e}",
+                doppler[1],
+                nominal[1]
+            );
+        }
     }
 }

@@ -12,11 +12,10 @@
 //! - `scene_dem_with_sata_and_backprojection_is_at_theory`: with `processing.dem = "scene"`,
 //!   SATA and `truth/bp` on the DEM: IRW within 2 % of theory, peak loss below 0.1 dB, peaks at
 //!   the true zero-Doppler position within 0.1 resolution cells, azimuth PSLR within 0.5 dB of
-//!   `predicted_pslr_azimuth_db` (`quality::pixel_response`: the exact response through the
-//!   pixels on the DEM, the flat theory when there is no motion) for backprojection on every
-//!   target and for SATA on locally level terrain. SATA on the along-track slopes (slope above
-//!   0.05) misses the prediction (README "Terrain"): its PSLR is printed and held to 1.5 dB of
-//!   theory, as before.
+//!   `predicted_pslr_azimuth_db` (`quality::pixel_response`: for backprojection the exact
+//!   response through the pixels on the DEM; for SATA that of the target's own corrected echo,
+//!   the flat theory with the truth track) on every target, issue 18's bound, except SATA on
+//!   the steep along-track flank (slope 0.364, README "Terrain"), held to 1 dB of theory.
 //! - `a_zero_dem_takes_the_dem_path_and_gives_the_flat_image`: a DEM file of zeros runs the DEM
 //!   code (not the flat shortcut) and gives the flat image: backprojection bit for bit, the RDA
 //!   to rounding.
@@ -175,12 +174,14 @@ fn assert_at_theory(scene: &Scene, r: &RunResult, strategy: &str) {
         );
         // With no motion the prediction is the flat theory on every slope
         // (`tests/pixel_response.rs`); under motion it is what the pixels on the DEM give.
-        let sata_on_slope = strategy == "truth" && slope >= 0.05;
-        if sata_on_slope {
-            // SATA's time–frequency mapping on an along-track slope (README "Terrain"): open.
+        let sata_on_steep_slope = strategy == "truth" && slope >= 0.3;
+        if sata_on_steep_slope {
+            // SATA's subaperture correction on the steep flank (README "Terrain"): 0.86 dB
+            // below theory with the Doppler mapping, measured; held to 1 dB so that a return of
+            // the nominal mapping's 1.45 dB (−38.15 dB) fails.
             assert!(
-                (pslr - th.pslr_azimuth_db).abs() < 1.5,
-                "{strategy} {}: azimuth PSLR {pslr:.2} dB against theory {:.2} dB (bound 1.5 dB \
+                (pslr - th.pslr_azimuth_db).abs() < 1.0,
+                "{strategy} {}: azimuth PSLR {pslr:.2} dB against theory {:.2} dB (bound 1 dB \
                  at slope {slope:.3})",
                 q.name,
                 th.pslr_azimuth_db

@@ -81,13 +81,35 @@
 //!   `N = 32`, more with fewer subapertures (`Δ` grows). The seed's 0.1 and 0.4 Hz pass.
 //!   Vibration-like motion is beyond it: it needs a per-pulse correction (PTA) or
 //!   backprojection.
-//! - **Doppler ↔ angle under uncompensated motion** (Perna et al. 2013). The mapping uses the
-//!   nominal straight track. A LOS velocity `δv` that MoCo did not remove (the estimated track's
-//!   error, and the residual's own `dδr/dt`) shifts a target's Doppler by `−2 δv / λ` and so
-//!   its angle by `δφ = −δv / (v cos φ)`; the correction is then off by
-//!   `(∂ψ/∂φ) δφ ≈ (4π/λ) dy sin θ · φ · δv / v`. With the truth track `δv` is the residual's
-//!   rate, below 1 mm/s here (below 10⁻⁴ rad); with a navigation error of `δv = 0.1 m/s` it
-//!   is 0.02 rad at the band edge for `dy = 5 m`, small beside that error's own phase.
+//! - **Doppler ↔ angle under uncompensated motion** (Perna et al. 2013). The mapping
+//!   `sin φ = λ f / (2v)` is the nominal track's. A LOS velocity `δv` still in the data (the
+//!   estimated track's error, and the residual's own `dδr/dt`) shifts a target's Doppler by
+//!   `−2 δv / λ`, so its angle by `δφ = −δv / (v cos φ)`, and the correction read there is off
+//!   by `(∂ψ/∂φ) δφ`. On flat ground `∂ψ/∂φ ≈ (4π/λ) dy sin θ · φ`: with the truth track `δv`
+//!   is below 1 mm/s here (below 10⁻⁴ rad); with a navigation error of `δv = 0.1 m/s` it is
+//!   0.02 rad at the band edge for `dy = 5 m`, small beside that error's own phase. On a DEM
+//!   it is not small: `C(t)` sweeps the hill, so `dδr_X/dt` carries `−(∂ε/∂h) h'(v t) v`
+//!   (`∂ε/∂h ≈ (dy cos θ + dz sin θ) / (r sin θ)`, ε the LOS error to a DEM point), about
+//!   1 cm/s, a 1 Hz Doppler shift; and at fixed `t`, `∂ψ/∂x_T = (4π/λ)(∂ε/∂h) h'(x_T)` grows
+//!   with the **target's** along-track slope. On the `terrain` scene's flank (slope 0.364) the
+//!   phase error this predicts along the aperture is 0.023 rad RMS, 0.055 rad at most, the
+//!   shape SATA then leaves (`tests/sata_slope.rs`). So on a DEM the correction of subaperture
+//!   `f_i` at time `t` is taken at the DEM point whose **actual** Doppler in the data,
+//!   `(2v/λ) sin φ_X − (2/λ) dδr_X/dt`, is `f_i`: the fixed point of
+//!   `sin φ ← sin φ_i + (dδr_X/dt)(φ) / v`, [`DOPPLER_STEPS`] steps from the estimated track and
+//!   the processor's DEM only ([`dem`]; [`residual_on_dem_m`] is its slow reference).
+//!   Measured on one range bin at `N = 32` (azimuth PSLR, the ideal −39.58 dB): flank-early
+//!   −38.29 → −40.56 dB, in-band error 1.23·10⁻² → 8.7·10⁻³; foot-early −39.02 → −39.36;
+//!   foot-late −39.36 → −39.56; level targets unchanged to 0.01 dB. The flat DEM keeps the
+//!   nominal mapping (bit for bit: there the shift is `dy`'s own, below 10⁻⁴ rad).
+//! - **What is left on the steep flank.** With the Doppler mapping the flank reads 0.97 dB
+//!   *below* its ideal (−40.56 dB at `N = 32`, −39.82 at 64, −39.31 at 128), with an in-band
+//!   error of 6–9·10⁻³ against 2·10⁻⁴ on level ground: a phase ripple of 10⁻² rad between
+//!   subaperture centres, not measured apart. Candidates: the interpolation of `ψ` between
+//!   subapertures (`Δ² |∂²ψ/∂f²| / 8`, about 3·10⁻³ rad at `N = 32` for the hill's curvature),
+//!   and the stationary-phase term `K_a (∂ψ/∂f)² / 4π` (0.02 rad here, which varies over the
+//!   aperture with `dy`; adding it with either sign, tried and not kept, moved the flank by
+//!   ±0.6 dB without closing the gap).
 //! - Only the residual's phase is corrected: `δr` is millimetres, far below a range cell, so
 //!   its range migration is not.
 //! - The surface height `h` enters as an argument (0, the flat reference) when the DEM is
@@ -98,8 +120,10 @@
 //!   `x_T = v t + r tan φ`, still at nominal range `r / cos φ`. On a hill the height under the
 //!   beam changes across the aperture (by 41 m over ±270 m at the top of the default 300 m
 //!   hill), which a beam-centre height cannot hold: this is the topography- and
-//!   aperture-dependent part of the residual. It costs one DEM point per subaperture and time
-//!   sample (`(N + 1) L` per range bin), so the flat DEM keeps the one-square-root form.
+//!   aperture-dependent part of the residual. It costs `1 + DOPPLER_STEPS` DEM points per
+//!   subaperture and time sample (`(N + 1) L` each per range bin; the target is the one whose
+//!   actual Doppler is the subaperture's, above), so the flat DEM keeps the one-square-root
+//!   form.
 //!   [`Sata::apply_reference`] is the flat-surface reference.
 
 //! ## References
@@ -114,6 +138,10 @@
 //!   cited by issue 18; the limit above is derived here, not taken from the paper).
 //! - Cumming & Wong, *Digital Processing of SAR Data*, ch. 4 (azimuth signal, stationary
 //!   phase).
+
+mod dem;
+
+pub use dem::{DOPPLER_STEPS, residual_on_dem_m};
 
 use super::MocoGeometry;
 use crate::numerics::fft::FftPair;
@@ -187,6 +215,7 @@ struct Subaperture {
     /// First and one-past-last index of the nonzero weights.
     support: (usize, usize),
     tan_squint: f64,
+    sin_squint: f64,
 }
 
 /// SATA for one focus: the subapertures, their FFT plans and the track's geometry at the
@@ -207,6 +236,10 @@ pub struct Sata {
     offset_x_m: Vec<f64>,
     cross_m: Vec<f64>,
     up_m: Vec<f64>,
+    /// On a DEM: the track one pulse either side of each time sample, for the residual's rate,
+    /// and the Doppler mapping's fixed-point steps ([`dem`]).
+    around: Vec<dem::Around>,
+    doppler_steps: usize,
     /// The processed band's half-width, the PRF and λ (for the reference).
     band_half_hz: f64,
     prf_hz: f64,
@@ -222,6 +255,8 @@ pub struct SataScratch {
     phases: Vec<f32>,
     centre_m2: Vec<f64>,
     centre_m: Vec<f64>,
+    /// On a DEM: `|P̂ − C| − r` one pulse either side of each time sample.
+    centre_around_m: Vec<[f64; 2]>,
 }
 
 impl Sata {
@@ -267,18 +302,23 @@ impl Sata {
                     weights,
                     support: (first, last),
                     tan_squint: s / (1.0 - s * s).sqrt(),
+                    sin_squint: s,
                 }
             })
             .collect();
         let residual = ApertureResidual::new(g);
         let step = n_az as f64 / len as f64;
         let (mut offset_x_m, mut cross_m, mut up_m) = (Vec::new(), Vec::new(), Vec::new());
+        let mut around = Vec::new();
         for m in 0..len {
             let k = m as f64 * step;
             let p = residual.estimated_at_m(k);
             offset_x_m.push(p[0] - g.speed_mps * k / prf);
             cross_m.push(p[1]);
             up_m.push(p[2]);
+            if !g.dem.is_flat() {
+                around.push(dem::Around::new(&residual, k));
+            }
         }
         Self {
             n_az,
@@ -295,10 +335,20 @@ impl Sata {
             offset_x_m,
             cross_m,
             up_m,
+            around,
+            doppler_steps: DOPPLER_STEPS,
             band_half_hz: half,
             prf_hz: prf,
             wavelength_m: lambda,
         }
+    }
+
+    /// The same plan with `steps` fixed-point steps of the Doppler mapping on a DEM instead of
+    /// [`DOPPLER_STEPS`] (0: the nominal mapping `sin φ = λ f / (2v)`); for the measurements of
+    /// `tests/sata_slope.rs`. No effect on a flat DEM.
+    pub fn with_doppler_steps(mut self, steps: usize) -> Self {
+        self.doppler_steps = steps;
+        self
     }
 
     /// The subaperture transform length `L`.
@@ -320,6 +370,7 @@ impl Sata {
             phases: vec![0.0f32; all],
             centre_m2: vec![0.0; self.len],
             centre_m: vec![0.0; self.len],
+            centre_around_m: vec![[0.0; 2]; if self.dem.is_some() { self.len } else { 0 }],
         }
     }
 
@@ -427,8 +478,9 @@ impl Sata {
         }
     }
 
-    /// [`Self::phases`] on a DEM that is not flat: `C` and `T` are DEM points (module doc,
-    /// Limits); `flat` is the flat-surface point, used inside the nadir.
+    /// [`Self::phases`] on a DEM that is not flat: `C` and `T` are DEM points, `T` the one
+    /// whose Doppler in the data is the subaperture's ([`dem`], module doc); `flat` is the
+    /// flat-surface point, used inside the nadir.
     fn phases_on_dem(
         &self,
         dem: &crate::scene::topography::Dem,
@@ -436,15 +488,27 @@ impl Sata {
         flat: (f64, f64),
         s: &mut SataScratch,
     ) {
-        let h = self.altitude_m();
-        let dist = |m: usize, x: f64| {
-            let (y, z) = dem.ground_point(x, r_m, h).unwrap_or(flat);
-            let x_hat = self.nominal_x_m[m] + self.offset_x_m[m];
-            ((x_hat - x).powi(2) + (self.cross_m[m] - y).powi(2) + (self.up_m[m] - z).powi(2))
-                .sqrt()
+        let bin = dem::BinOnDem {
+            dem,
+            r_m,
+            altitude_m: self.altitude_m(),
+            flat,
+            speed_mps: self.residual.speed_mps,
+        };
+        let apc = |m: usize| {
+            [
+                self.nominal_x_m[m] + self.offset_x_m[m],
+                self.cross_m[m],
+                self.up_m[m],
+            ]
         };
         for (m, c) in s.centre_m.iter_mut().enumerate() {
-            *c = dist(m, self.nominal_x_m[m]) - r_m;
+            *c = bin.centre_m(&apc(m), self.nominal_x_m[m]);
+        }
+        if self.doppler_steps > 0 {
+            for (a, around) in s.centre_around_m.iter_mut().zip(&self.around) {
+                *a = around.centres_m(&bin);
+            }
         }
         let k = self.wavenumber_rad_per_m;
         for (sub, phases) in self
@@ -452,10 +516,15 @@ impl Sata {
             .iter()
             .zip(s.phases.chunks_exact_mut(self.len))
         {
-            let t = sub.tan_squint;
-            let nominal_m = r_m * (1.0 + t * t).sqrt();
             for (m, p) in phases.iter_mut().enumerate() {
-                let at_angle = dist(m, self.nominal_x_m[m] + r_m * t) - nominal_m;
+                let x_nom = self.nominal_x_m[m];
+                let mut tan = sub.tan_squint;
+                for _ in 0..self.doppler_steps {
+                    let x = bin.point_m(x_nom + r_m * tan);
+                    let rate = bin.residual_rate_mps(&self.around[m], s.centre_around_m[m], &x);
+                    tan = bin.step_tan(sub.sin_squint, rate);
+                }
+                let at_angle = bin.at_angle_m(&apc(m), x_nom, tan);
                 *p = (k * (at_angle - s.centre_m[m])) as f32;
             }
         }
@@ -584,73 +653,4 @@ fn fast_len(n: usize) -> usize {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The f32 phasors equal f64 `exp(jφ)` to f32 precision over the residual's range.
-    #[test]
-    fn small_phase_rotation_matches_f64() {
-        let phases: Vec<f32> = (0..20_001)
-            .map(|i| (i as f32 - 10_000.0) * 1.3e-3)
-            .collect();
-        let mut z = vec![Complex32::new(1.0, 0.0); phases.len()];
-        rotate_small(&mut z, &phases);
-        for (z, &p) in z.iter().zip(&phases) {
-            let want = Complex::from_polar(1.0f64, p as f64);
-            let err = ((z.re as f64 - want.re).powi(2) + (z.im as f64 - want.im).powi(2)).sqrt();
-            // The polynomials' 4·10⁻⁸ and f32 rounding, plus the reduction's |φ|·2⁻²⁴.
-            let bound = 2e-7 + p.abs() as f64 * 6e-8;
-            assert!(
-                err < bound,
-                "φ = {p} rad: exp(jφ) off by {err:.2e} (bound {bound:.2e})"
-            );
-        }
-    }
-
-    #[test]
-    fn fast_len_is_the_smallest_five_smooth_size() {
-        for (n, want) in [
-            (1, 1),
-            (7, 8),
-            (17, 18),
-            (1881, 1920),
-            (2049, 2160),
-            (4096, 4096),
-        ] {
-            assert_eq!(fast_len(n), want, "fast_len({n})");
-        }
-    }
-
-    /// The one-square-root form inside `apply` equals `residual_m`, and the residual is
-    /// `dy sin θ (1 − cos φ)` to first order in a cross-track offset `dy`.
-    #[test]
-    fn residual_matches_its_linear_form() {
-        let (v, h, prf, f0) = (150.0, 5000.0, 600.0, 9.6e9);
-        let dy = 2.0;
-        let est: Vec<[f64; 3]> = (0..100).map(|k| [v * k as f64 / prf, dy, h]).collect();
-        let mut g = MocoGeometry {
-            estimated_m: est,
-            speed_mps: v,
-            altitude_m: h,
-            prf_hz: prf,
-            reference_range_m: 10_000.0,
-            carrier_hz: f0,
-            reference_los_m: Vec::new(),
-            dem: Default::default(),
-            squint_tan: 0.0,
-        };
-        g.reference_los_m = vec![0.0; 100];
-        let res = ApertureResidual::new(&g);
-        let r = 10_000.0;
-        let sin_theta = (r * r - h * h).sqrt() / r;
-        for phi in [0.0f64, 0.01, 0.026] {
-            let got = res.residual_m(40.5, r, phi.tan(), 0.0);
-            let want = dy * sin_theta * (1.0 - phi.cos());
-            // Second order in dy: dy² cos²θ φ² / (2r) ≈ 1.3·10⁻⁸ m at φ = 0.026.
-            assert!(
-                (got - want).abs() < 1e-7,
-                "φ = {phi}: residual {got:.3e} m, linear form {want:.3e} m"
-            );
-        }
-    }
-}
+mod tests;

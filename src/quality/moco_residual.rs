@@ -39,7 +39,8 @@
 //! **Predicted PSLR** (`predicted_pslr_azimuth_db`): not from this `R`, whose pixels differ
 //! from the target only by the flat linear phase, but from the exact response through the
 //! processor's own pixels on its DEM ([`super::pixel_response`]), which on an along-track
-//! slope differs from it. Only for targets that focused (`ok`): where the measured PSLR is
+//! slope differs from it in backprojection; with SATA in a frequency-domain focuser it is the
+//! response of the target's own corrected echo (the flat IRF with the truth track). Only for targets that focused (`ok`): where the measured PSLR is
 //! withheld, so is the predicted one.
 
 use super::pixel_response::{PixelResponse, predicted_pslr_azimuth_db};

@@ -29,9 +29,17 @@
 //! Along the nominal track `|P_nom − p| = sqrt((x_T + Δx − v t_k)² + r_T²)` whatever the
 //! height (the grid is zero-Doppler in slant range), so **with no motion the height drops
 //! out and `R` is the flat IRF on every slope**; the slope acts only through `a_k(p)`.
-//! - backprojection (`bp`, `ffbp`) and SATA: `ρ_k(p) = |P̂_k − p|`, the exact range from the
-//!   estimated track (what SATA approximates in subapertures, as in `moco_residual`);
-//! - frequency-domain focusers: `a_k = 0` (`none`), `Δr_ref(t_k)` (`first`), `Δr(t_k; r_T)`
+//! - backprojection (`bp`, `ffbp`): `ρ_k(p) = |P̂_k − p|`, the exact range from the estimated
+//!   track, the pixel's own;
+//! - frequency-domain focusers with SATA: `a_k(p) = |P̂_k − T| − |P_nom,k − T|`, the target's
+//!   own LOS error for every pixel. SATA corrects the **data**: at each time–frequency point
+//!   it applies the residual of the target whose energy lies there (`moco::aperture`), so an
+//!   ideal SATA turns `T`'s echo into its nominal-track echo, and the nominal matched filter
+//!   then gives every pixel the response of that echo (measured on one range bin:
+//!   `tests/sata_slope.rs`, the direct per-target correction). With the truth track this is
+//!   the flat IRF on every slope; the pixels' own heights, which backprojection meets, do not
+//!   enter;
+//! - other frequency-domain MoCo: `a_k = 0` (`none`), `Δr_ref(t_k)` (`first`), `Δr(t_k; r_T)`
 //!   (`second`), the same for every pixel of the range bin.
 //!
 //! The weight is the processor's: `w_k(p) = G(u_k^T) W_a(u_k^p / 2) cos^{3/2} φ_k^p` for
@@ -67,12 +75,25 @@ fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
-/// One pulse that sees the target: its index, `|P_k − T|` and the echo's gain `G(u_k^T)`.
+/// One pulse that sees the target: its index, `|P_k − T|`, the echo's gain `G(u_k^T)` and the
+/// target's LOS error `|P̂_k − T| − |P_nom,k − T|` (SATA's ideal `a_k`, module doc).
 #[derive(Debug, Clone, Copy)]
 struct Pulse {
     k: usize,
     true_range_m: f64,
     gain: f64,
+    target_los_error_m: f64,
+}
+
+/// How the processor forms a pixel's range history (module doc, the list of `ρ_k(p)`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Believed {
+    /// Backprojection: `|P̂_k − p|`.
+    Pixel,
+    /// SATA in a frequency-domain focuser: `|P_nom,k − p|` plus the target's LOS error.
+    TargetCorrected,
+    /// Other frequency-domain MoCo: `|P_nom,k − p|` plus what it applied for the range bin.
+    RangeBin,
 }
 
 /// `R(Δx)` of one target (module doc), ready to evaluate at any `Δx`.
@@ -83,8 +104,7 @@ pub struct PixelResponse<'a> {
     x_m: f64,
     /// `r_T`, the target's closest-approach slant range from the nominal track, m.
     r_m: f64,
-    /// Backprojection or SATA: the pixel's own exact range from the estimated track.
-    exact: bool,
+    believed: Believed,
     pulses: Vec<Pulse>,
 }
 
@@ -112,6 +132,8 @@ impl<'a> PixelResponse<'a> {
                     k,
                     true_range_m,
                     gain: sinc(u).powi(2),
+                    target_los_error_m: dist(&geometry.estimated_m[k], t)
+                        - dist(&geometry.nominal_m(k), t),
                 })
             })
             .collect();
@@ -120,8 +142,13 @@ impl<'a> PixelResponse<'a> {
             geometry,
             x_m: t[0],
             r_m: scene.closest_range_m(target),
-            exact: matches!(focuser, Focuser::Backprojection | Focuser::Ffbp)
-                || scene.processing.moco == MocoOrder::Sata,
+            believed: if matches!(focuser, Focuser::Backprojection | Focuser::Ffbp) {
+                Believed::Pixel
+            } else if scene.processing.moco == MocoOrder::Sata {
+                Believed::TargetCorrected
+            } else {
+                Believed::RangeBin
+            },
             pulses,
         }
     }
@@ -147,13 +174,14 @@ impl<'a> PixelResponse<'a> {
         let mut sum = Complex::new(0.0, 0.0);
         for pulse in &self.pulses {
             let nominal = self.geometry.nominal_m(pulse.k);
-            let (believed_m, apc) = if self.exact {
+            let (believed_m, apc) = if self.believed == Believed::Pixel {
                 let est = &self.geometry.estimated_m[pulse.k];
                 (dist(est, &p), *est)
             } else {
-                let applied = match self.scene.processing.moco {
-                    MocoOrder::None => 0.0,
-                    MocoOrder::First => self.geometry.reference_los_error_m(pulse.k),
+                let applied = match (self.believed, self.scene.processing.moco) {
+                    (Believed::TargetCorrected, _) => pulse.target_los_error_m,
+                    (_, MocoOrder::None) => 0.0,
+                    (_, MocoOrder::First) => self.geometry.reference_los_error_m(pulse.k),
                     _ => self.geometry.los_error_m(pulse.k, self.r_m),
                 };
                 (dist(&nominal, &p) + applied, nominal)
