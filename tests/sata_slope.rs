@@ -4,13 +4,17 @@
 //! with `N` subapertures, then azimuth-compressed with the spectrum's own phase-only matched
 //! filter and the azimuth window, cut (64 rows) and upsampled 16× as the scorer does.
 //!
-//! `sata_against_the_pixel_prediction_on_one_range_bin` prints the azimuth PSLR for `N` = 8 to
-//! 512 beside the two-step image, the uncorrupted one and `predicted_pslr_azimuth_db`
-//! (`quality::pixel_response`), and asserts: the uncorrupted spectrum gives the flat theory
-//! within 0.05 dB (MODEL.md §8, the upsampling's accuracy); at the default `N`
-//! (`aperture::SUBAPERTURES`) SATA is within 0.5 dB of the prediction on the feet and the top
-//! (issue 18's bound). The steep along-track flank (`flank-early`) misses it at every `N`
-//! (README "Terrain"): printed, not asserted.
+//! `sata_against_its_ideal_on_one_range_bin` prints, per target, the azimuth PSLR of the
+//! uncorrupted spectrum, of the direct per-target correction (`exp(+jk δr_T)` in time: SATA's
+//! ideal, the flat IRF), backprojection's pixel prediction (`quality::pixel_response`), the
+//! clean echo with only the nominal mapping's phase error applied, and SATA for `N` = 8 to 128
+//! with the nominal mapping `sin φ = λ f / (2v)` and with the Doppler mapping
+//! (`aperture::DOPPLER_STEPS`, the DEM point whose actual Doppler is the subaperture's), with
+//! their in-band errors against the uncorrupted spectrum. It asserts: the uncorrupted spectrum
+//! and the direct correction give the flat theory within 0.05 dB (MODEL.md §8, the
+//! upsampling's accuracy); at the DEM's default `N` (`aperture::subapertures_for`) SATA is
+//! within 0.5 dB of that ideal on every target (issue 18's bound); on the steep flank the
+//! Doppler mapping leaves less in-band error than the nominal one.
 //! `cargo test --release --test sata_slope -- --nocapture`.
 
 use num_complex::{Complex, Complex32};
@@ -93,8 +97,8 @@ fn nominal_mapping_residual_m(
         .collect()
 }
 
-/// Along-track slopes from which SATA misses its ideal by more than 0.5 dB at the default `N`
-/// (README "Terrain": flank-early, 0.364).
+/// Along-track slopes where the nominal Doppler ↔ angle mapping misses SATA's ideal by more
+/// than 0.5 dB (README "Terrain": flank-early, 0.364).
 const STEEP_SLOPE: f64 = 0.3;
 
 #[test]
@@ -280,21 +284,16 @@ fn sata_against_its_ideal_on_one_range_bin() {
             "{name}: the direct per-target correction gives {direct:.2} dB, the uncorrupted \
              spectrum {flat:.2} dB"
         );
-        let (_, [nominal, doppler]) = by_n
-            .iter()
-            .find(|(n, _)| *n == aperture::SUBAPERTURES)
-            .copied()
-            .unwrap();
-        if *slope < STEEP_SLOPE {
-            assert!(
-                (doppler[0] - flat).abs() < 0.5,
-                "{name}: SATA with N = {} reads {:.2} dB against its ideal {flat:.2} dB",
-                aperture::SUBAPERTURES,
-                doppler[0]
-            );
-        } else {
-            // The steep flank misses the bound (README "Terrain"); the Doppler mapping must
-            // still remove the nominal mapping's error (measured: 1.23·10⁻² to 8.7·10⁻³).
+        let default_n = aperture::subapertures_for(&geometry.dem);
+        let (_, [nominal, doppler]) = by_n.iter().find(|(n, _)| *n == default_n).copied().unwrap();
+        assert!(
+            (doppler[0] - flat).abs() < 0.5,
+            "{name}: SATA with N = {default_n} reads {:.2} dB against its ideal {flat:.2} dB",
+            doppler[0]
+        );
+        if *slope >= STEEP_SLOPE {
+            // The mechanism: on the steep flank the Doppler mapping removes the nominal
+            // mapping's error (measured at N = 64: in-band 1.03·10⁻² to 5.8·10⁻³).
             assert!(
                 doppler[1] < 0.8 * nominal[1],
                 "{name}: the Doppler mapping leaves {:.2e} of in-band error, the nominal one \

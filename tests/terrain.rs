@@ -14,8 +14,7 @@
 //!   the true zero-Doppler position within 0.1 resolution cells, azimuth PSLR within 0.5 dB of
 //!   `predicted_pslr_azimuth_db` (`quality::pixel_response`: for backprojection the exact
 //!   response through the pixels on the DEM; for SATA that of the target's own corrected echo,
-//!   the flat theory with the truth track) on every target, issue 18's bound, except SATA on
-//!   the steep along-track flank (slope 0.364, README "Terrain"), held to 1 dB of theory.
+//!   the flat theory with the truth track) on every target: issue 18's bound.
 //! - `a_zero_dem_takes_the_dem_path_and_gives_the_flat_image`: a DEM file of zeros runs the DEM
 //!   code (not the flat shortcut) and gives the flat image: backprojection bit for bit, the RDA
 //!   to rounding.
@@ -173,27 +172,14 @@ fn assert_at_theory(scene: &Scene, r: &RunResult, strategy: &str) {
             q.name
         );
         // With no motion the prediction is the flat theory on every slope
-        // (`tests/pixel_response.rs`); under motion it is what the pixels on the DEM give.
-        let sata_on_steep_slope = strategy == "truth" && slope >= 0.3;
-        if sata_on_steep_slope {
-            // SATA's subaperture correction on the steep flank (README "Terrain"): 0.86 dB
-            // below theory with the Doppler mapping, measured; held to 1 dB so that a return of
-            // the nominal mapping's 1.45 dB (−38.15 dB) fails.
-            assert!(
-                (pslr - th.pslr_azimuth_db).abs() < 1.0,
-                "{strategy} {}: azimuth PSLR {pslr:.2} dB against theory {:.2} dB (bound 1 dB \
-                 at slope {slope:.3})",
-                q.name,
-                th.pslr_azimuth_db
-            );
-        } else {
-            assert!(
-                (pslr - predicted).abs() < 0.5,
-                "{strategy} {}: azimuth PSLR {pslr:.2} dB against the predicted {predicted:.2} \
-                 dB at slope {slope:.3}",
-                q.name
-            );
-        }
+        // (`tests/pixel_response.rs`); under motion it is what the pixels on the DEM give in
+        // backprojection, and SATA's target-corrected echo (the flat theory, with the truth).
+        assert!(
+            (pslr - predicted).abs() < 0.5,
+            "{strategy} {}: azimuth PSLR {pslr:.2} dB against the predicted {predicted:.2} \
+             dB at slope {slope:.3}",
+            q.name
+        );
     }
 }
 

@@ -531,13 +531,13 @@ fn focus_core(
         )
     });
     // SATA (`processing.moco = "sata"`, `moco::aperture`): after second-order MoCo, on each
-    // range bin's azimuth spectrum, on the flat reference surface (height 0).
+    // range bin's azimuth spectrum, on the flat reference surface (height 0) or the DEM.
     let sata = aperture.map(|g| {
         Sata::new(
             g,
             n_az,
             scene.azimuth_band_hz(),
-            aperture::SUBAPERTURES,
+            aperture::subapertures_for(&g.dem),
             0.0,
             planner,
         )

@@ -78,7 +78,8 @@
 //!   frequency `f_m` makes `ψ` oscillate with an instantaneous-frequency excursion of about
 //!   `ψ_m f_m` (`ψ_m` its amplitude at the band edge, Carson's bandwidth `2 (ψ_m + 1) f_m`),
 //!   so SATA holds while `(ψ_m + 1) f_m ≲ Δ / 8`: `f_m ≲ 1.3 Hz` for `ψ_m = 0.5 rad` and
-//!   `N = 32`, more with fewer subapertures (`Δ` grows). The seed's 0.1 and 0.4 Hz pass.
+//!   `N = 32`, more with fewer subapertures (`Δ` grows), half of it with the DEM's `N = 64`.
+//!   The seed's 0.1 and 0.4 Hz pass.
 //!   Vibration-like motion is beyond it: it needs a per-pulse correction (PTA) or
 //!   backprojection.
 //! - **Doppler ↔ angle under uncompensated motion** (Perna et al. 2013). The mapping
@@ -98,18 +99,22 @@
 //!   `(2v/λ) sin φ_X − (2/λ) dδr_X/dt`, is `f_i`: the fixed point of
 //!   `sin φ ← sin φ_i + (dδr_X/dt)(φ) / v`, [`DOPPLER_STEPS`] steps from the estimated track and
 //!   the processor's DEM only ([`dem`]; [`residual_on_dem_m`] is its slow reference).
-//!   Measured on one range bin at `N = 32` (azimuth PSLR, the ideal −39.58 dB): flank-early
-//!   −38.29 → −40.56 dB, in-band error 1.23·10⁻² → 8.7·10⁻³; foot-early −39.02 → −39.36;
-//!   foot-late −39.36 → −39.56; level targets unchanged to 0.01 dB. The flat DEM keeps the
+//!   Measured on one range bin at `N = 64` (azimuth PSLR, the ideal −39.58 dB): flank-early
+//!   −37.81 → −39.82 dB, in-band error 1.03·10⁻² → 5.8·10⁻³; foot-early −38.97 → −39.26;
+//!   foot-late −39.13 → −39.37; level targets unchanged to 0.01 dB. The flat DEM keeps the
 //!   nominal mapping (bit for bit: there the shift is `dy`'s own, below 10⁻⁴ rad).
-//! - **What is left on the steep flank.** With the Doppler mapping the flank reads 0.97 dB
-//!   *below* its ideal (−40.56 dB at `N = 32`, −39.82 at 64, −39.31 at 128), with an in-band
-//!   error of 6–9·10⁻³ against 2·10⁻⁴ on level ground: a phase ripple of 10⁻² rad between
-//!   subaperture centres, not measured apart. Candidates: the interpolation of `ψ` between
-//!   subapertures (`Δ² |∂²ψ/∂f²| / 8`, about 3·10⁻³ rad at `N = 32` for the hill's curvature),
-//!   and the stationary-phase term `K_a (∂ψ/∂f)² / 4π` (0.02 rad here, which varies over the
-//!   aperture with `dy`; adding it with either sign, tried and not kept, moved the flank by
-//!   ±0.6 dB without closing the gap).
+//! - **What is left on the steep flank, and `N` on a DEM.** With the Doppler mapping the
+//!   flank reads −40.06, −40.56, −39.82, −39.31 dB for `N` = 16, 32, 64, 128 (one range bin,
+//!   ideal −39.58), in-band error 2.8·10⁻², 8.7·10⁻³, 5.8·10⁻³, 7.9·10⁻³, against 2·10⁻⁴ on
+//!   level ground. The exact-per-bin operator on the DEM (every bin its own angle, every pulse
+//!   its own time, computed once with [`residual_on_dem_m`], not kept as a test: 3 minutes)
+//!   reads −39.53 dB with an in-band error of 5.6·10⁻³ (nominal mapping: −37.64 dB,
+//!   1.02·10⁻²): so at `N = 32` the interpolation of `ψ` between subapertures adds a ripple
+//!   (`Δ² |∂²ψ/∂f²| / 8`, about 3·10⁻³ rad for the hill's curvature), and at `N = 64` SATA is
+//!   at that limit, hence [`SUBAPERTURES_ON_DEM`]. The limit's own error is the operator's:
+//!   a phase `ψ(t, f)` applied across the chirp's time–frequency spread, whose
+//!   stationary-phase term `−K_a (∂ψ/∂f)² / 4π` (0.02 rad here) accounts for part of it
+//!   (pre-compensating it there takes the error to 4.3·10⁻³; tried, not kept).
 //! - Only the residual's phase is corrected: `δr` is millimetres, far below a range cell, so
 //!   its range migration is not.
 //! - The surface height `h` enters as an argument (0, the flat reference) when the DEM is
@@ -153,6 +158,22 @@ use std::f64::consts::PI;
 /// Subapertures across the processed band (`N`): the interpolation error falls as `1/N²`
 /// (module doc) while the work, `(N + 1) L ≈ 2.5 × (band bins)`, hardly changes with `N`.
 pub const SUBAPERTURES: usize = 32;
+
+/// Subapertures on a DEM that is not flat: there `ψ` follows the terrain across the beam
+/// (`∂²ψ/∂f²` from the hill's curvature), and 32 leave an interpolation ripple on the steep
+/// flank (Limits, "What is left on the steep flank"); 64 reach the exact-per-bin limit there,
+/// for the same work (`(N + 1) L` hardly changes with `N`).
+pub const SUBAPERTURES_ON_DEM: usize = 64;
+
+/// The subaperture count for the processor's DEM: [`SUBAPERTURES`] on flat ground (whose
+/// numbers stay bit for bit), [`SUBAPERTURES_ON_DEM`] otherwise.
+pub fn subapertures_for(dem: &crate::scene::topography::Dem) -> usize {
+    if dem.is_flat() {
+        SUBAPERTURES
+    } else {
+        SUBAPERTURES_ON_DEM
+    }
+}
 
 /// The residual of two-step MoCo along the estimated track (module doc).
 #[derive(Debug, Clone)]

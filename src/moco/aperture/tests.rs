@@ -96,7 +96,7 @@ fn dem_mapping_matches_its_reference() {
         &g,
         n_az,
         scene.azimuth_band_hz(),
-        SUBAPERTURES,
+        subapertures_for(&g.dem),
         0.0,
         &mut planner,
     );
