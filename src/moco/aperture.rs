@@ -128,7 +128,8 @@
 //!   aperture-dependent part of the residual. It costs `1 + DOPPLER_STEPS` DEM points per
 //!   subaperture and time sample (`(N + 1) L` each per range bin; the target is the one whose
 //!   actual Doppler is the subaperture's, above), so the flat DEM keeps the one-square-root
-//!   form.
+//!   form. Measured on the whole `terrain` scene (README "Terrain", "Cost on a DEM"): SATA
+//!   takes 4.7 times the two-step focus on the DEM, 2.4–2.9 times with the nominal mapping.
 //!   [`Sata::apply_reference`] is the flat-surface reference.
 
 //! ## References
@@ -523,12 +524,14 @@ impl Sata {
                 self.up_m[m],
             ]
         };
+        // Every DEM point is warm-started from one nearby (`dem` module doc).
+        let mut y_centre = None;
         for (m, c) in s.centre_m.iter_mut().enumerate() {
-            *c = bin.centre_m(&apc(m), self.nominal_x_m[m]);
-        }
-        if self.doppler_steps > 0 {
-            for (a, around) in s.centre_around_m.iter_mut().zip(&self.around) {
-                *a = around.centres_m(&bin);
+            let centre = bin.point_near_m(self.nominal_x_m[m], y_centre);
+            y_centre = Some(centre[1]);
+            *c = dem::dist(&apc(m), &centre) - r_m;
+            if self.doppler_steps > 0 {
+                s.centre_around_m[m] = self.around[m].centres_near_m(&bin, centre[1]);
             }
         }
         let k = self.wavenumber_rad_per_m;
@@ -537,15 +540,18 @@ impl Sata {
             .iter()
             .zip(s.phases.chunks_exact_mut(self.len))
         {
+            let mut y_previous = None;
             for (m, p) in phases.iter_mut().enumerate() {
                 let x_nom = self.nominal_x_m[m];
                 let mut tan = sub.tan_squint;
+                let mut x = bin.point_near_m(x_nom + r_m * tan, y_previous);
+                y_previous = Some(x[1]);
                 for _ in 0..self.doppler_steps {
-                    let x = bin.point_m(x_nom + r_m * tan);
                     let rate = bin.residual_rate_mps(&self.around[m], s.centre_around_m[m], &x);
                     tan = bin.step_tan(sub.sin_squint, rate);
+                    x = bin.point_near_m(x_nom + r_m * tan, Some(x[1]));
                 }
-                let at_angle = bin.at_angle_m(&apc(m), x_nom, tan);
+                let at_angle = bin.at_point_m(&apc(m), &x, tan);
                 *p = (k * (at_angle - s.centre_m[m])) as f32;
             }
         }

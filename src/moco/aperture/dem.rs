@@ -22,7 +22,9 @@
 //! sample. `dδr_X/dt` is the central difference of `δr_X` at the fixed point `X` over one pulse
 //! either side (the estimated track is linear between pulses; the difference of two
 //! millimetre residuals computed in f64 is good to 10⁻⁶ m/s). Each step costs one DEM point
-//! per subaperture and time sample, the two `C(t ± 1/PRF)` are shared by the subapertures.
+//! per subaperture and time sample, the two `C(t ± 1/PRF)` are shared by the subapertures;
+//! the fast path warm-starts every DEM point from one nearby (the previous time sample's, the
+//! previous step's, `C(t)`'s), the reference starts each from the flat point.
 //! [`residual_on_dem_m`] is the slow reference: the same fixed point, iterated to convergence,
 //! each term from the track and the DEM directly.
 
@@ -72,9 +74,19 @@ impl Around {
             bin.centre_m(&self.after_m, self.x_after_m),
         ]
     }
+
+    /// [`Self::centres_m`] with the DEM points warm-started from the ground range `y_m` of
+    /// `C` at the time sample itself (0.25 m along track away).
+    pub(super) fn centres_near_m(&self, bin: &BinOnDem, y_m: f64) -> [f64; 2] {
+        let at = |apc: &[f64; 3], x: f64| dist(apc, &bin.point_near_m(x, Some(y_m))) - bin.r_m;
+        [
+            at(&self.before_m, self.x_before_m),
+            at(&self.after_m, self.x_after_m),
+        ]
+    }
 }
 
-fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+pub(super) fn dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
@@ -96,6 +108,25 @@ impl BinOnDem<'_> {
             .ground_point(x_m, self.r_m, self.altitude_m)
             .unwrap_or(self.flat);
         [x_m, y, z]
+    }
+
+    /// [`Self::point_m`] warm-started from the ground range `y_start_m` of a point nearby, if
+    /// any (`topography::ground_point_from`).
+    pub fn point_near_m(&self, x_m: f64, y_start_m: Option<f64>) -> [f64; 3] {
+        let Some(y0) = y_start_m else {
+            return self.point_m(x_m);
+        };
+        let (y, z) = self
+            .dem
+            .ground_point_from(x_m, self.r_m, self.altitude_m, y0)
+            .unwrap_or(self.flat);
+        [x_m, y, z]
+    }
+
+    /// `|P̂ − X| − r / cos φ` for the DEM point `x` of the range bin at `tan φ` from the APC's
+    /// nominal position.
+    pub fn at_point_m(&self, apc_m: &[f64; 3], x: &[f64; 3], tan_squint: f64) -> f64 {
+        dist(apc_m, x) - self.r_m * (1.0 + tan_squint * tan_squint).sqrt()
     }
 
     /// `|P̂ − C| − r` for the APC `apc_m` and the nominal along-track position `x_nom_m`.
@@ -126,8 +157,11 @@ impl BinOnDem<'_> {
     /// `|P̂ − X| − r / cos φ`, the target's half of `δr`, for `X` at `tan φ` from `x_nom_m`
     /// (at nominal range `r / cos φ`, a DEM point of the range bin).
     pub fn at_angle_m(&self, apc_m: &[f64; 3], x_nom_m: f64, tan_squint: f64) -> f64 {
-        let x = self.point_m(x_nom_m + self.r_m * tan_squint);
-        dist(apc_m, &x) - self.r_m * (1.0 + tan_squint * tan_squint).sqrt()
+        self.at_point_m(
+            apc_m,
+            &self.point_m(x_nom_m + self.r_m * tan_squint),
+            tan_squint,
+        )
     }
 }
 

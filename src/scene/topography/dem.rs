@@ -85,6 +85,17 @@ impl Dem {
         super::ground_point(|x, y| self.height_m(x, y), x_m, r_m, altitude_m)
     }
 
+    /// [`Self::ground_point`] warm-started from the ground range of a point nearby.
+    pub fn ground_point_from(
+        &self,
+        x_m: f64,
+        r_m: f64,
+        altitude_m: f64,
+        y_start_m: f64,
+    ) -> Option<(f64, f64)> {
+        super::ground_point_from(|x, y| self.height_m(x, y), x_m, r_m, altitude_m, y_start_m)
+    }
+
     /// A short description for reports: `flat`, `scene`, the file, and the error if any.
     pub fn describe(&self) -> String {
         let base = match &self.source {

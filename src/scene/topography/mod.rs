@@ -132,17 +132,44 @@ pub fn ground_point(
     r_m: f64,
     altitude_m: f64,
 ) -> Option<(f64, f64)> {
-    let solve = |h: f64| {
-        let g2 = r_m * r_m - (altitude_m - h) * (altitude_m - h);
-        (g2 > 0.0).then(|| g2.sqrt())
-    };
-    let mut y = solve(0.0)?;
-    let mut z = height(x_m, y);
+    let y = ground_range_m(r_m, altitude_m, 0.0)?;
+    let z = height(x_m, y);
     if z == 0.0 {
         return Some((y, 0.0));
     }
+    iterate_ground_point(height, x_m, r_m, altitude_m, (y, z))
+}
+
+/// [`ground_point`] started from the ground range `y_start_m` of a point nearby (a warm start:
+/// a metre along track on a smooth DEM converges in fewer steps than the cold start from the
+/// flat point); the same fixed point, to its 10⁻⁹ m tolerance.
+pub fn ground_point_from(
+    height: impl Fn(f64, f64) -> f64,
+    x_m: f64,
+    r_m: f64,
+    altitude_m: f64,
+    y_start_m: f64,
+) -> Option<(f64, f64)> {
+    let z = height(x_m, y_start_m);
+    iterate_ground_point(height, x_m, r_m, altitude_m, (y_start_m, z))
+}
+
+/// The ground range of slant range `r_m` from `altitude_m` to height `h_m`; `None` inside the
+/// nadir.
+fn ground_range_m(r_m: f64, altitude_m: f64, h_m: f64) -> Option<f64> {
+    let g2 = r_m * r_m - (altitude_m - h_m) * (altitude_m - h_m);
+    (g2 > 0.0).then(|| g2.sqrt())
+}
+
+fn iterate_ground_point(
+    height: impl Fn(f64, f64) -> f64,
+    x_m: f64,
+    r_m: f64,
+    altitude_m: f64,
+    (mut y, mut z): (f64, f64),
+) -> Option<(f64, f64)> {
     for _ in 0..GROUND_ITERATIONS {
-        let next = solve(z)?;
+        let next = ground_range_m(r_m, altitude_m, z)?;
         let done = (next - y).abs() <= 1e-9;
         y = next;
         z = height(x_m, y);
