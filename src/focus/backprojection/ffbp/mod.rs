@@ -73,7 +73,7 @@ mod stage0;
 use super::fast::{self, SimdPath};
 use super::{Prepared, Projector, Region};
 use crate::scene::C_MPS;
-use merge::{Columns, Interpolator, Scratch};
+use merge::{Columns, Interpolator, ParentRow, Scratch};
 use num_complex::Complex32;
 use rayon::prelude::*;
 
@@ -128,14 +128,51 @@ pub(crate) struct Subimage {
 }
 
 impl Subimage {
-    fn zero(centre_m: [f64; 3], (x0_m, n_rows): (f64, usize), dx_m: f64, width: usize) -> Self {
+    /// A zero subimage whose data reuse the buffers of `pool` where it has some.
+    fn zero(
+        centre_m: [f64; 3],
+        (x0_m, n_rows): (f64, usize),
+        dx_m: f64,
+        width: usize,
+        pool: &Pool,
+    ) -> Self {
         Self {
             centre_m,
             x0_m,
             dx_m,
             n_rows,
-            re: vec![0.0; n_rows * width],
-            im: vec![0.0; n_rows * width],
+            re: pool.zeroed(n_rows * width),
+            im: pool.zeroed(n_rows * width),
+        }
+    }
+}
+
+/// The data buffers of subimages already merged, for the next stages' (each stage holds about
+/// as many samples as the last). Fresh pages cost the kernel a fault and a clearing each, some
+/// tenth of a whole-grid run before; a reused buffer costs one `memset`.
+#[derive(Default)]
+struct Pool(std::sync::Mutex<Vec<Vec<f32>>>);
+
+impl Pool {
+    fn zeroed(&self, n: usize) -> Vec<f32> {
+        let mut v = self
+            .0
+            .lock()
+            .map(|mut p| p.pop())
+            .ok()
+            .flatten()
+            .unwrap_or_default();
+        v.clear();
+        v.resize(n, 0.0);
+        v
+    }
+
+    fn recycle(&self, subimages: impl IntoIterator<Item = Subimage>) {
+        if let Ok(mut p) = self.0.lock() {
+            for s in subimages {
+                p.push(s.re);
+                p.push(s.im);
+            }
         }
     }
 }
@@ -231,15 +268,23 @@ pub(crate) fn sum(
     let rows_per_tile = stage0::rows_per_tile(projector, prepared, dx0, r_min);
     let tiles = stage0::templates(prepared, dx0, rows_per_tile);
     let path = SimdPath::best();
+    let pool = Pool::default();
     let stage0: Vec<(Subimage, u64)> = spans
         .par_iter()
         .map(|&span| {
-            let mut sub = Subimage::zero(plan.centre(span), plan.footprint(span, dx0), dx0, width);
+            let mut sub = Subimage::zero(
+                plan.centre(span),
+                plan.footprint(span, dx0),
+                dx0,
+                width,
+                &pool,
+            );
             let pairs = if vectorised {
                 stage0::form(
                     path,
                     projector,
                     prepared,
+                    &columns,
                     span,
                     rows_per_tile,
                     &tiles,
@@ -280,22 +325,33 @@ pub(crate) fn sum(
                         parent: Option<[f64; 3]>,
                         re: &mut [f32],
                         im: &mut [f32],
-                        (scratch, rp): &mut (Scratch, Vec<f64>)| {
-        if vectorised {
-            match parent {
-                Some(p) => columns.ranges(p, x, rp),
-                None => rp.fill(0.0),
+                        (scratch, row): &mut (Scratch, ParentRow)| {
+        let parent_row = match parent {
+            Some(p) if vectorised => {
+                row.set(&columns, p, x, k);
+                Some(&*row)
             }
-        }
+            _ => None,
+        };
         for (child, _) in children {
             if vectorised {
-                merge::add_child(child, x, &columns, k, rp, &interpolator, scratch, re, im);
+                merge::add_child(
+                    child,
+                    x,
+                    &columns,
+                    k,
+                    parent_row,
+                    &interpolator,
+                    scratch,
+                    re,
+                    im,
+                );
             } else {
                 reference::add_child(child, x, &prepared.ground, k, parent, settings, re, im);
             }
         }
     };
-    let buffers = || (Scratch::new(settings.taps, width), vec![0.0; width]);
+    let buffers = || (Scratch::new(settings.taps, width), ParentRow::new(width));
 
     // Merging stages while the merged subimage is still coarser than the output rows.
     let merge = settings.merge.max(2);
@@ -303,12 +359,17 @@ pub(crate) fn sum(
     while level.len() > 1 && plan.spacing(pulses * merge) > d_out {
         pulses *= merge;
         let dx = plan.spacing(pulses);
-        level = level
+        let next = level
             .par_chunks(merge)
             .map(|children| {
                 let span = (children[0].1.0, children[children.len() - 1].1.1);
-                let mut sub =
-                    Subimage::zero(plan.centre(span), plan.footprint(span, dx), dx, width);
+                let mut sub = Subimage::zero(
+                    plan.centre(span),
+                    plan.footprint(span, dx),
+                    dx,
+                    width,
+                    &pool,
+                );
                 let (x0, c) = (sub.x0_m, sub.centre_m);
                 sub.re
                     .par_chunks_mut(width)
@@ -320,6 +381,7 @@ pub(crate) fn sum(
                 (sub, span)
             })
             .collect();
+        pool.recycle(std::mem::replace(&mut level, next).into_iter().map(|s| s.0));
     }
 
     // Final stage: every remaining subimage read at the output rows and remodulated.

@@ -36,6 +36,7 @@
 //! The reference is [`super::reference::stage0_row`] (f64, libm, one pixel-pulse at a time).
 
 use super::Subimage;
+use super::merge::Columns;
 use crate::focus::backprojection::fast::{self, SimdPath, Tile, TileSums};
 use crate::focus::backprojection::{Prepared, Projector};
 use crate::numerics::phasor::cos_sin;
@@ -108,6 +109,7 @@ pub(crate) fn form(
     path: SimdPath,
     projector: &Projector,
     prepared: &Prepared,
+    columns: &Columns,
     pulses: (usize, usize),
     rows_per_tile: usize,
     tiles: &[Tile],
@@ -116,10 +118,10 @@ pub(crate) fn form(
 ) -> u64 {
     let width = prepared.ground.len();
     let k = projector.carrier_rad_per_m;
-    let c = sub.centre_m;
     let mut pairs = 0.0f64;
     for block in (0..sub.n_rows).step_by(rows_per_tile) {
         let shift_m = sub.x0_m + block as f64 * sub.dx_m;
+        let rows = rows_per_tile.min(sub.n_rows - block);
         for tile in tiles {
             let mut sums = TileSums::new(tile);
             fast::add_pulses(
@@ -133,27 +135,87 @@ pub(crate) fn form(
                 &mut sums,
             );
             let tile_width = tile.cols.len();
-            for a in 0..rows_per_tile.min(sub.n_rows - block) {
-                pairs += sums.count[a * tile_width..(a + 1) * tile_width]
+            for a in 0..rows {
+                let sums_row = a * tile_width..(a + 1) * tile_width;
+                pairs += sums.count[sums_row.clone()]
                     .iter()
                     .map(|&n| n as f64)
                     .sum::<f64>();
-                let i = block + a;
-                let x = sub.x0_m + i as f64 * sub.dx_m;
-                let base = (x - c[0]) * (x - c[0]) + c[2] * c[2];
-                for (b, j) in tile.cols.clone().enumerate() {
-                    let Some(y) = prepared.ground[j] else {
-                        continue;
-                    };
-                    let rs = (base + (y - c[1]) * (y - c[1])).sqrt();
-                    let (cos, sin) = cos_sin(-k * rs);
-                    let (cos, sin) = (cos as f32, sin as f32);
-                    let (re, im) = (sums.re[a * tile_width + b], sums.im[a * tile_width + b]);
-                    sub.re[i * width + j] = re * cos - im * sin;
-                    sub.im[i * width + j] = re * sin + im * cos;
-                }
+                let sub_row = (block + a) * width;
+                let cols = sub_row + tile.cols.start..sub_row + tile.cols.end;
+                sub.re[cols.clone()].copy_from_slice(&sums.re[sums_row.clone()]);
+                sub.im[cols].copy_from_slice(&sums.im[sums_row]);
             }
+        }
+        for i in block..block + rows {
+            let x = sub.x0_m + i as f64 * sub.dx_m;
+            let row = i * width..(i + 1) * width;
+            demodulate(
+                columns,
+                sub.centre_m,
+                x,
+                k,
+                &mut sub.re[row.clone()],
+                &mut sub.im[row],
+            );
         }
     }
     pairs as u64
+}
+
+/// Multiplies row `x` by `exp(−jk R_s)`, `R_s` its columns' f64 ranges from `centre_m`, and
+/// zeroes the columns inside the nadir; vectorised over the row.
+fn demodulate(
+    columns: &Columns,
+    centre_m: [f64; 3],
+    x: f64,
+    k: f64,
+    re: &mut [f32],
+    im: &mut [f32],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        unsafe { return demodulate_avx2(columns, centre_m, x, k, re, im) };
+    }
+    demodulate_portable(columns, centre_m, x, k, re, im);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn demodulate_avx2(
+    columns: &Columns,
+    centre_m: [f64; 3],
+    x: f64,
+    k: f64,
+    re: &mut [f32],
+    im: &mut [f32],
+) {
+    demodulate_portable(columns, centre_m, x, k, re, im);
+}
+
+#[inline(always)]
+fn demodulate_portable(
+    columns: &Columns,
+    c: [f64; 3],
+    x: f64,
+    k: f64,
+    re: &mut [f32],
+    im: &mut [f32],
+) {
+    let width = re.len();
+    let (ys, valid, im) = (
+        &columns.y_m[..width],
+        &columns.valid[..width],
+        &mut im[..width],
+    );
+    let base = (x - c[0]) * (x - c[0]) + c[2] * c[2];
+    for j in 0..width {
+        let dy = ys[j] - c[1];
+        let (cos, sin) = cos_sin(-k * (base + dy * dy).sqrt());
+        let (cos, sin) = (cos as f32 * valid[j], sin as f32 * valid[j]);
+        let (a, b) = (re[j], im[j]);
+        re[j] = a * cos - b * sin;
+        im[j] = a * sin + b * cos;
+    }
 }
