@@ -154,13 +154,20 @@ impl Subimage {
 struct Pool(std::sync::Mutex<Vec<Vec<f32>>>);
 
 impl Pool {
+    /// `n` zeros in the smallest buffer that holds them, else in the largest, grown.
     fn zeroed(&self, n: usize) -> Vec<f32> {
+        let take = |p: &mut Vec<Vec<f32>>| {
+            let fits = (0..p.len()).filter(|&i| p[i].capacity() >= n);
+            let best = fits
+                .min_by_key(|&i| p[i].capacity())
+                .or_else(|| (0..p.len()).max_by_key(|&i| p[i].capacity()))?;
+            Some(p.swap_remove(best))
+        };
         let mut v = self
             .0
             .lock()
-            .map(|mut p| p.pop())
             .ok()
-            .flatten()
+            .and_then(|mut p| take(&mut p))
             .unwrap_or_default();
         v.clear();
         v.resize(n, 0.0);
@@ -237,7 +244,6 @@ pub(crate) fn sum(
     out: &mut [Complex32],
 ) -> u64 {
     let width = region.cols.len();
-    let k = projector.carrier_rad_per_m;
     let d_out = projector.grid.azimuth_spacing_m;
     let r_min = projector.r_m(region.cols.start).max(1.0);
     let mut plan = Plan {
@@ -264,138 +270,185 @@ pub(crate) fn sum(
         .map(|p| (p, (p + l0).min(prepared.p1)))
         .collect();
     let dx0 = plan.spacing(l0);
-    let table = fast::weight_table_f32(projector);
     let rows_per_tile = stage0::rows_per_tile(projector, prepared, dx0, r_min);
-    let tiles = stage0::templates(prepared, dx0, rows_per_tile);
-    let path = SimdPath::best();
-    let pool = Pool::default();
-    let stage0: Vec<(Subimage, u64)> = spans
-        .par_iter()
-        .map(|&span| {
-            let mut sub = Subimage::zero(
-                plan.centre(span),
-                plan.footprint(span, dx0),
-                dx0,
-                width,
-                &pool,
-            );
-            let pairs = if vectorised {
-                stage0::form(
-                    path,
-                    projector,
-                    prepared,
-                    &columns,
-                    span,
-                    rows_per_tile,
-                    &tiles,
-                    &table,
-                    &mut sub,
-                )
-            } else {
-                let mut pairs = 0;
-                for i in 0..sub.n_rows {
-                    let x = sub.x0_m + i as f64 * dx0;
-                    let rows = i * width..(i + 1) * width;
-                    pairs += reference::stage0_row(
-                        projector,
-                        prepared,
-                        span,
-                        sub.centre_m,
-                        x,
-                        &mut sub.re[rows.clone()],
-                        &mut sub.im[rows],
-                    );
-                }
-                pairs
-            };
-            (sub, pairs)
-        })
-        .collect();
-    let pairs: u64 = stage0.iter().map(|s| s.1).sum();
-    let mut level: Vec<(Subimage, (usize, usize))> = stage0
-        .into_iter()
-        .zip(spans)
-        .map(|((s, _), span)| (s, span))
-        .collect();
-
-    // One parent row at `x`: every child read there and added, rotated by exp(jk(R_c − R_P))
-    // (or exp(jk R_c) at the output, `parent = None`).
-    let add_children = |children: &[(Subimage, (usize, usize))],
-                        x: f64,
-                        parent: Option<[f64; 3]>,
-                        re: &mut [f32],
-                        im: &mut [f32],
-                        (scratch, row): &mut (Scratch, ParentRow)| {
-        let parent_row = match parent {
-            Some(p) if vectorised => {
-                row.set(&columns, p, x, k);
-                Some(&*row)
-            }
-            _ => None,
-        };
-        for (child, _) in children {
-            if vectorised {
-                merge::add_child(
-                    child,
-                    x,
-                    &columns,
-                    k,
-                    parent_row,
-                    &interpolator,
-                    scratch,
-                    re,
-                    im,
-                );
-            } else {
-                reference::add_child(child, x, &prepared.ground, k, parent, settings, re, im);
-            }
-        }
-    };
-    let buffers = || (Scratch::new(settings.taps, width), ParentRow::new(width));
-
     // Merging stages while the merged subimage is still coarser than the output rows.
     let merge = settings.merge.max(2);
-    let mut pulses = l0;
-    while level.len() > 1 && plan.spacing(pulses * merge) > d_out {
-        pulses *= merge;
-        let dx = plan.spacing(pulses);
-        let next = level
-            .par_chunks(merge)
-            .map(|children| {
-                let span = (children[0].1.0, children[children.len() - 1].1.1);
-                let mut sub = Subimage::zero(
-                    plan.centre(span),
-                    plan.footprint(span, dx),
-                    dx,
-                    width,
-                    &pool,
-                );
-                let (x0, c) = (sub.x0_m, sub.centre_m);
-                sub.re
-                    .par_chunks_mut(width)
-                    .zip(sub.im.par_chunks_mut(width))
-                    .enumerate()
-                    .for_each_init(buffers, |buf, (i, (re, im))| {
-                        add_children(children, x0 + i as f64 * dx, Some(c), re, im, buf)
-                    });
-                (sub, span)
-            })
-            .collect();
-        pool.recycle(std::mem::replace(&mut level, next).into_iter().map(|s| s.0));
+    let (mut stages, mut pulses, mut n) = (0u32, l0, spans.len());
+    while n > 1 && plan.spacing(pulses * merge) > d_out {
+        (stages, pulses, n) = (stages + 1, pulses * merge, n.div_ceil(merge));
     }
+    let tree = Tree {
+        plan: &plan,
+        prepared,
+        columns: &columns,
+        interpolator: &interpolator,
+        vectorised,
+        merge,
+        rows_per_tile,
+        tiles: stage0::templates(prepared, dx0, rows_per_tile),
+        table: fast::weight_table_f32(projector),
+        path: SimdPath::best(),
+        pool: Pool::default(),
+    };
+    let level: Vec<(Subimage, (usize, usize), u64)> = spans
+        .par_chunks(merge.pow(stages))
+        .map(|leaves| tree.build(leaves, stages))
+        .collect();
+    let pairs = level.iter().map(|s| s.2).sum();
 
     // Final stage: every remaining subimage read at the output rows and remodulated.
     out.par_chunks_mut(width).enumerate().for_each_init(
-        || (vec![0.0f32; width], vec![0.0f32; width], buffers()),
+        || (vec![0.0f32; width], vec![0.0f32; width], tree.buffers()),
         |(re, im, buf), (i, row)| {
             re.fill(0.0);
             im.fill(0.0);
             let x = projector.x_m(region.rows.start + i);
-            add_children(&level, x, None, re, im, buf);
+            tree.add_children(level.iter().map(|s| &s.0), x, None, re, im, buf);
             for (((o, &a), &b), g) in row.iter_mut().zip(&*re).zip(&*im).zip(&prepared.col_scale) {
                 *o = Complex32::new((a as f64 * g) as f32, (b as f64 * g) as f32);
             }
         },
     );
     pairs
+}
+
+/// The subimages of one region, formed depth first (each merged as soon as its children are
+/// formed, their buffers then reused), so that a few stages' subimages are alive at a time.
+struct Tree<'a> {
+    plan: &'a Plan<'a>,
+    prepared: &'a Prepared,
+    columns: &'a Columns,
+    interpolator: &'a Interpolator,
+    vectorised: bool,
+    merge: usize,
+    rows_per_tile: usize,
+    tiles: Vec<fast::Tile>,
+    table: Vec<f32>,
+    path: SimdPath,
+    pool: Pool,
+}
+
+impl Tree<'_> {
+    /// The subimage of the stage-0 subapertures `leaves` after `stages` merges (`merge^stages`
+    /// leaves, fewer at the end), its pulse span and its stage-0 pairs.
+    fn build(&self, leaves: &[(usize, usize)], stages: u32) -> (Subimage, (usize, usize), u64) {
+        let plan = self.plan;
+        let width = self.columns.y_m.len();
+        let span = (leaves[0].0, leaves[leaves.len() - 1].1);
+        let pulses = plan.settings.first_pulses.max(1) * self.merge.pow(stages);
+        let dx = plan.spacing(pulses);
+        let mut sub = Subimage::zero(
+            plan.centre(span),
+            plan.footprint(span, dx),
+            dx,
+            width,
+            &self.pool,
+        );
+        if stages == 0 {
+            let pairs = self.leaf(span, &mut sub);
+            return (sub, span, pairs);
+        }
+        let children: Vec<(Subimage, (usize, usize), u64)> = leaves
+            .par_chunks(self.merge.pow(stages - 1))
+            .map(|c| self.build(c, stages - 1))
+            .collect();
+        let (x0, c) = (sub.x0_m, sub.centre_m);
+        sub.re
+            .par_chunks_mut(width)
+            .zip(sub.im.par_chunks_mut(width))
+            .enumerate()
+            .for_each_init(
+                || self.buffers(),
+                |buf, (i, (re, im))| {
+                    let x = x0 + i as f64 * dx;
+                    self.add_children(children.iter().map(|s| &s.0), x, Some(c), re, im, buf)
+                },
+            );
+        let pairs = children.iter().map(|s| s.2).sum();
+        self.pool.recycle(children.into_iter().map(|s| s.0));
+        (sub, span, pairs)
+    }
+
+    /// Fills the stage-0 subimage `sub` of pulses `span`; returns its pairs.
+    fn leaf(&self, span: (usize, usize), sub: &mut Subimage) -> u64 {
+        let (projector, prepared) = (self.plan.projector, self.prepared);
+        if self.vectorised {
+            return stage0::form(
+                self.path,
+                projector,
+                prepared,
+                self.columns,
+                span,
+                self.rows_per_tile,
+                &self.tiles,
+                &self.table,
+                sub,
+            );
+        }
+        let width = self.columns.y_m.len();
+        let mut pairs = 0;
+        for i in 0..sub.n_rows {
+            let x = sub.x0_m + i as f64 * sub.dx_m;
+            let rows = i * width..(i + 1) * width;
+            pairs += reference::stage0_row(
+                projector,
+                prepared,
+                span,
+                sub.centre_m,
+                x,
+                &mut sub.re[rows.clone()],
+                &mut sub.im[rows],
+            );
+        }
+        pairs
+    }
+
+    /// Per-thread buffers of [`Tree::add_children`].
+    fn buffers(&self) -> (Scratch, ParentRow) {
+        let width = self.columns.y_m.len();
+        (
+            Scratch::new(self.plan.settings.taps, width),
+            ParentRow::new(width),
+        )
+    }
+
+    /// One parent row at `x`: every child read there and added, rotated by
+    /// `exp(jk(R_c − R_P))` (or `exp(jk R_c)` at the output, `parent = None`).
+    fn add_children<'s>(
+        &self,
+        children: impl Iterator<Item = &'s Subimage>,
+        x: f64,
+        parent: Option<[f64; 3]>,
+        re: &mut [f32],
+        im: &mut [f32],
+        (scratch, row): &mut (Scratch, ParentRow),
+    ) {
+        let k = self.plan.projector.carrier_rad_per_m;
+        let parent_row = match parent {
+            Some(p) if self.vectorised => {
+                row.set(self.columns, p, x, k);
+                Some(&*row)
+            }
+            _ => None,
+        };
+        for child in children {
+            if self.vectorised {
+                merge::add_child(
+                    child,
+                    x,
+                    self.columns,
+                    k,
+                    parent_row,
+                    self.interpolator,
+                    scratch,
+                    re,
+                    im,
+                );
+            } else {
+                let settings = &self.plan.settings;
+                let ground = &self.prepared.ground;
+                reference::add_child(child, x, ground, k, parent, settings, re, im);
+            }
+        }
+    }
 }
