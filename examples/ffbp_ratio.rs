@@ -6,7 +6,8 @@
 //!
 //! Run: `cargo run --release --example ffbp_ratio -- 3` (rounds; default 3), optionally with
 //! `FIRST_PULSES MERGE` after the rounds to try other factorisations (defaults:
-//! `FfbpSettings::default()`), and `reference` after those to run FFBP's slow reference kernels.
+//! `FfbpSettings::default()`), `reference` (or `-`) after those to run FFBP's slow reference
+//! kernels (or not), and `OVERSAMPLING TAPS` after that (e.g. `-- 3 16 2 - 1.5 12`).
 
 #[path = "../benches/support/chip.rs"]
 mod chip;
@@ -33,6 +34,13 @@ fn main() {
     settings.merge = arg(3, "MERGE", settings.merge);
     if std::env::args().nth(4).as_deref() == Some("reference") {
         settings.kernels = FfbpKernels::Reference;
+    }
+    if let Some(q) = std::env::args().nth(5) {
+        settings.oversampling = q.parse().unwrap_or_else(|_| {
+            eprintln!("error: OVERSAMPLING (argument 5) must be a number");
+            std::process::exit(2);
+        });
+        settings.taps = 2 * arg(6, "TAPS", settings.taps).div_ceil(2);
     }
     if settings.merge < 2 {
         eprintln!("error: MERGE (argument 3) must be at least 2");
@@ -69,9 +77,12 @@ fn main() {
                 r2 += b.norm_sqr() as f64;
             }
             println!(
-                "first_pulses {} merge {}: FFBP − exact, relative L2 {:.1} dB; exact {pairs} pairs",
+                "first_pulses {} merge {} oversampling {} taps {}: FFBP − exact, relative L2 \
+                 {:.1} dB; exact {pairs} pairs",
                 settings.first_pulses,
                 settings.merge,
+                settings.oversampling,
+                settings.taps,
                 10.0 * (d2 / r2).log10()
             );
         }

@@ -9,12 +9,25 @@
 //!   `(1/STEPS)² / 8 · max|w''|`, with `|w''| ≤ π²` for a sinc, below 1.2·10⁻⁶ (−118 dB)
 //!   of a unit weight. Each entry is normalised to unit DC gain, so their linear blend is too.
 //! - **Sums over taps** in f32 over the child's contiguous rows (one row per tap, shared by the
-//!   whole parent row), columns innermost.
-//! - **Phase** `k (R_c − R_P)` with both ranges by f64 square roots per column (they reach
-//!   10⁴ m; their difference, some 10² m, must hold to 10⁻⁵ m), `exp(jφ)` by
-//!   [`crate::numerics::phasor::cos_sin`] (3·10⁻⁹, no libm call), then rounded to f32.
+//!   whole parent row), columns innermost, four rows per pass so that the row being summed is
+//!   loaded and stored once per four taps.
+//! - **Phase** `k (R_c − R_P)`. The ranges reach 10⁴ m and their difference, metres to some
+//!   10² m, must hold to about 10⁻⁵ m, which took two f64 square roots per column and an f64
+//!   phasor of a phase of 10⁴–10⁶ rad. Instead [`ParentRow`] holds, per column, `R_P` (in
+//!   turns, `R_P k/2π`) and `1/R_P²`, shared by every child read into the row, and each child
+//!   adds `n = R_c² − R_P² = a + b y_j`, whose `a` and `b` are formed once per read from the two
+//!   centres and `x`, factored so that no large squares cancel (`y_j` the column's ground
+//!   range, `z = 0`). With `e = n / R_P²`, `R_c − R_P = R_P (√(1 + e) − 1) = R_P Σ b_m e^m`
+//!   ([`SERIES`], `b_1 … b_5`): the truncation is at most `R_P |b_6| |e|⁶ / (1 − |e|)`, bounded
+//!   per read from the row's largest `|n|` and smallest `R_P` (`Phase::choose`); the read
+//!   takes the series only if that bound is within 10⁻⁸ turns, else the two square roots and
+//!   [`crate::numerics::phasor::cos_sin`] as before (and always at the output, where the phase
+//!   is `k R_c` itself). The phase in turns is reduced to `[−1/2, 1/2]` in f64 (exactly),
+//!   rounded to f32 (3·10⁻⁸ turns, 2·10⁻⁷ rad) and its phasor formed by f32 polynomials
+//!   (quarter turns, degrees 9 and 8), eight columns per instruction instead of four: worst
+//!   1.8·10⁻⁷ against f64 `sin_cos` (test below).
 //!
-//! Both loops are plain Rust over structure-of-arrays rows with no branch, so LLVM vectorises
+//! The loops are plain Rust over structure-of-arrays rows with no branch, so LLVM vectorises
 //! them; on x86-64 they are compiled for AVX2+FMA where the CPU has it and run portable
 //! elsewhere (as `numerics::phasor`; the Zen3 machine of issue 23 has no AVX-512). Rust
 //! contracts no multiply-add, so the paths give the same bits.

@@ -39,17 +39,24 @@
 //!
 //! **Kernels** ([`FfbpKernels`]). By default stage 0 runs on the fast exact path's
 //! vectorised per-pixel loop (`ffbp/stage0.rs`: f64 tile centres, exact f32 offsets, tiles of
-//! many subimage rows within the same error bound) and the merges on a vectorised row kernel (`ffbp/merge.rs`: taps from a table,
-//! f64 ranges, polynomial phasors); `ffbp/reference.rs` keeps the f64 loops they
-//! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−92.3 dB).
+//! many subimage rows within the same error bound) and the merges on a vectorised row kernel
+//! (`ffbp/merge.rs`: taps from a table, `R_c − R_P` by a bounded series from `R_c² − R_P²`,
+//! f32 phasors of the f64-reduced phase); `ffbp/reference.rs` keeps the f64 loops they
+//! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−88.8 dB).
+//!
+//! **Order.** The subimages are formed depth first ([`Tree`]): a parent as soon as its
+//! children exist, whose buffers then go back to a pool for the next, so that a few of each
+//! stage are alive at a time instead of a whole stage, and buffers are reused rather than
+//! faulted in afresh. The grouping is the stage-by-stage one's (`merge^s` consecutive
+//! stage-0 subapertures per subimage of stage `s`), so the sums are the same.
 //!
 //! **Cost.** A stage with subapertures of `L` pulses holds `N_pulses / L` subimages of
 //! about `A / Δx_s` rows (`A` the footprint, about the aperture) by `N_cols` columns: the
 //! phase band gives `N_pulses N_cols · 2 q A (v/PRF) / (λ r_min)` samples, the same at every
 //! stage, the envelope band `N_pulses N_cols · 2 q A (B/c)(λ/La) / L`, which shrinks as the
 //! subapertures lengthen. Stage 0 sums `first_pulses` pulses per sample (the pairs it
-//! counts), each merge reads `merge` children per sample with `taps` taps, two f64 ranges and
-//! one phasor. At the default scene the envelope band (0.013 cycles/m) equals the phase band
+//! counts), each merge reads `merge` children per sample with `taps` taps, an f64 series for
+//! the range difference and an f32 phasor. At the default scene the envelope band (0.013 cycles/m) equals the phase band
 //! of 16 pulses, so stage 0's pairs fall only from 0.026 to 0.016 per pulse and metre as
 //! `first_pulses` goes from 16 to 4, while the early merges' samples grow as `1 / L`: on the
 //! wide chip of `examples/ffbp_ratio.rs` 16 and 8 pulses tie, 4 is slower (with merges of 2
@@ -64,7 +71,8 @@
 //! Assumptions: those of the exact path (parent module doc: stop and go, ground plane
 //! `z = 0`); the track's along-track coordinate advances by about `v / PRF` per pulse, which
 //! sets the subapertures' lengths in the band above.
-//! Memory: one stage's subimages of one region (a `full` region is a row block).
+//! Memory: per thread at work, the subimages along one branch of the merge tree of one
+//! region (a `full` region is a row block), and the last stage's subimages.
 
 mod merge;
 pub(crate) mod reference;

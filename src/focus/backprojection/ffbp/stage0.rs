@@ -4,8 +4,9 @@
 //! Δx_0`, demodulated by `exp(−jk R_s(X))` (parent module doc). This forms it with the fast
 //! exact path's per-pixel loop ([`crate::focus::backprojection::fast`]: f64 tile centres,
 //! exact f32 range offsets, cubic reads of the 8× data, polynomial `exp(j2πt)`, vectorised
-//! over pixels), then demodulates each pixel in f64 ([`crate::numerics::phasor::cos_sin`]:
-//! `k R_s` reaches 4·10⁵ rad, reduced to 10⁻¹¹ rad).
+//! over pixels), then demodulates each row in f64, vectorised over its columns
+//! ([`crate::numerics::phasor::cos_sin`]: `k R_s` reaches 4·10⁵ rad, reduced to 10⁻¹¹ rad;
+//! one pixel at a time this was about a tenth of stage 0 on the whole `paper` grid, perf).
 //!
 //! **Tiles.** The subimages' rows lie on multiples of `Δx_0` (`footprint` in the parent), so
 //! a tile's pixel offsets from its centre do not depend on which rows it covers: one tile is
@@ -148,61 +149,52 @@ pub(crate) fn form(
             }
         }
         for i in block..block + rows {
-            let x = sub.x0_m + i as f64 * sub.dx_m;
             let row = i * width..(i + 1) * width;
-            demodulate(
+            let d = Demodulation {
                 columns,
-                sub.centre_m,
-                x,
+                centre_m: sub.centre_m,
+                x_m: sub.x0_m + i as f64 * sub.dx_m,
                 k,
-                &mut sub.re[row.clone()],
-                &mut sub.im[row],
-            );
+            };
+            demodulate(&d, &mut sub.re[row.clone()], &mut sub.im[row]);
         }
     }
     pairs as u64
 }
 
-/// Multiplies row `x` by `exp(−jk R_s)`, `R_s` its columns' f64 ranges from `centre_m`, and
-/// zeroes the columns inside the nadir; vectorised over the row.
-fn demodulate(
-    columns: &Columns,
+/// One row to demodulate: `exp(−jk R_s)` with `R_s = |X − centre|` at `X = (x, y_j, 0)`.
+struct Demodulation<'a> {
+    columns: &'a Columns,
     centre_m: [f64; 3],
-    x: f64,
+    x_m: f64,
     k: f64,
-    re: &mut [f32],
-    im: &mut [f32],
-) {
+}
+
+/// Multiplies the row by its `exp(−jk R_s)`, `R_s` the columns' f64 ranges, and zeroes the
+/// columns inside the nadir; vectorised over the row.
+fn demodulate(d: &Demodulation, re: &mut [f32], im: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has AVX2 and FMA, checked just above.
-        unsafe { return demodulate_avx2(columns, centre_m, x, k, re, im) };
+        unsafe { return demodulate_avx2(d, re, im) };
     }
-    demodulate_portable(columns, centre_m, x, k, re, im);
+    demodulate_portable(d, re, im);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn demodulate_avx2(
-    columns: &Columns,
-    centre_m: [f64; 3],
-    x: f64,
-    k: f64,
-    re: &mut [f32],
-    im: &mut [f32],
-) {
-    demodulate_portable(columns, centre_m, x, k, re, im);
+unsafe fn demodulate_avx2(d: &Demodulation, re: &mut [f32], im: &mut [f32]) {
+    demodulate_portable(d, re, im);
 }
 
 #[inline(always)]
-fn demodulate_portable(
-    columns: &Columns,
-    c: [f64; 3],
-    x: f64,
-    k: f64,
-    re: &mut [f32],
-    im: &mut [f32],
-) {
+fn demodulate_portable(d: &Demodulation, re: &mut [f32], im: &mut [f32]) {
+    let Demodulation {
+        columns,
+        centre_m: c,
+        x_m: x,
+        k,
+    } = *d;
     let width = re.len();
     let (ys, valid, im) = (
         &columns.y_m[..width],
