@@ -56,17 +56,17 @@
 //! stage, the envelope band `N_pulses N_cols · 2 q A (B/c)(λ/La) / L`, which shrinks as the
 //! subapertures lengthen. Stage 0 sums `first_pulses` pulses per sample (the pairs it
 //! counts), each merge reads `merge` children per sample with `taps` taps, an f64 series for
-//! the range difference and an f32 phasor. At the default scene the envelope band (0.013 cycles/m) equals the phase band
-//! of 16 pulses, so stage 0's pairs fall only from 0.026 to 0.016 per pulse and metre as
-//! `first_pulses` goes from 16 to 4, while the early merges' samples grow as `1 / L`: on the
+//! the range difference and an f32 phasor. At the default scene the envelope band (0.013
+//! cycles/m) equals the phase band of 16 pulses, so stage 0's pairs fall only from 0.026 to
+//! 0.016 per pulse and metre as `first_pulses` goes from 16 to 4, while the early merges' samples grow as `1 / L`: on the
 //! wide chip of `examples/ffbp_ratio.rs` 16 and 8 pulses tie, 4 is slower (with merges of 2
 //! or 4), so the defaults stay. Stage 0's tiles hold up to 16 rows × 8 columns
 //! (`ffbp/stage0.rs`, "How many rows"), not one row of 16, which made stage 0 1.8× faster on
-//! that chip. What is left there (wall-clock probes, one thread): the exact path's upsampling
-//! in `Projector::prepare` 0.16 s, stage 0 0.06 s, merges 0.04 s, so the upsampling, shared
-//! with exact BP, now bounds the ratio to exact BP below 8×; on the whole `paper` grid (perf)
-//! stage 0 is 38 % of the run, the merges 24 %, the upsampling 21 %. Measured in README,
-//! "Backprojection" (the `/ffbp` paragraphs).
+//! that chip. With the merges' series phase and f32 phasors (`ffbp/merge.rs`) the merges
+//! fell from 24 % of the whole `paper` grid's run (perf, before the FIR upsampling) to 14 %
+//! (perf of 2026-12-24, load 3.3), and stage 0 is 53 % of it, its pixel loop 47 %: the
+//! envelope band, which sets stage 0's rows, is what is left to remove (Ulander's polar
+//! subimages, README). Measured in README, "Backprojection" (the `/ffbp` paragraphs).
 //!
 //! Assumptions: those of the exact path (parent module doc: stop and go, ground plane
 //! `z = 0`); the track's along-track coordinate advances by about `v / PRF` per pulse, which
