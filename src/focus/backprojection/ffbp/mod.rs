@@ -293,7 +293,9 @@ pub(crate) fn sum(
         vectorised,
         merge,
         rows_per_tile,
-        tiles: stage0::templates(prepared, dx0, rows_per_tile),
+        tiles: (1..=rows_per_tile)
+            .map(|rows| stage0::templates(prepared, dx0, rows))
+            .collect(),
         table: fast::weight_table_f32(projector),
         path: SimdPath::best(),
         pool: Pool::default(),
@@ -330,7 +332,9 @@ struct Tree<'a> {
     vectorised: bool,
     merge: usize,
     rows_per_tile: usize,
-    tiles: Vec<fast::Tile>,
+    /// Stage 0's tiles of `1 + i` rows at `i`: the last row block of a subimage takes as many
+    /// rows as it has left.
+    tiles: Vec<Vec<fast::Tile>>,
     table: Vec<f32>,
     path: SimdPath,
     pool: Pool,

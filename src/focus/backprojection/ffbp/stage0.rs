@@ -11,8 +11,10 @@
 //! **Tiles.** The subimages' rows lie on multiples of `Δx_0` (`footprint` in the parent), so
 //! a tile's pixel offsets from its centre do not depend on which rows it covers: one tile is
 //! built per group of [`TILE_COLS`] columns and `rows_per_tile` rows and moved along track
-//! from row block to row block. Rows past the subimage's last, in its last block, are formed
-//! and dropped.
+//! from row block to row block. The last block of a subimage takes a tile of as many rows as
+//! it has left (tiles of every height up to `rows_per_tile` are built once per region): full
+//! blocks there formed 10 % more pixels than the subimages hold on the whole `paper` grid
+//! (82 299 rows used, 90 400 formed, in rows of the five row blocks' stage-0 subimages).
 //!
 //! **How many rows.** The loop's per-pulse constants (f64 centre range, series and weight
 //! checks) cost about as much as a few dozen pixels, so a tile must hold many: one row of 16
@@ -113,7 +115,7 @@ pub(crate) fn form(
     columns: &Columns,
     pulses: (usize, usize),
     rows_per_tile: usize,
-    tiles: &[Tile],
+    tiles: &[Vec<Tile>],
     table: &[f32],
     sub: &mut Subimage,
 ) -> u64 {
@@ -123,7 +125,7 @@ pub(crate) fn form(
     for block in (0..sub.n_rows).step_by(rows_per_tile) {
         let shift_m = sub.x0_m + block as f64 * sub.dx_m;
         let rows = rows_per_tile.min(sub.n_rows - block);
-        for tile in tiles {
+        for tile in &tiles[rows - 1] {
             let mut sums = TileSums::new(tile);
             fast::add_pulses(
                 path,
