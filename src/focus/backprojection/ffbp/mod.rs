@@ -42,7 +42,7 @@
 //! many subimage rows within the same error bound) and the merges on a vectorised row kernel
 //! (`ffbp/merge.rs`: taps from a table, `R_c − R_P` by a bounded series from `R_c² − R_P²`,
 //! f32 phasors of the f64-reduced phase); `ffbp/reference.rs` keeps the f64 loops they
-//! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−88.8 dB).
+//! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−92.4 dB).
 //!
 //! **Order.** The subimages are formed depth first ([`Tree`]): a parent as soon as its
 //! children exist, whose buffers then go back to a pool for the next, so that a few of each
@@ -58,15 +58,15 @@
 //! counts), each merge reads `merge` children per sample with `taps` taps, an f64 series for
 //! the range difference and an f32 phasor. At the default scene the envelope band (0.013
 //! cycles/m) equals the phase band of 16 pulses, so stage 0's pairs fall only from 0.026 to
-//! 0.016 per pulse and metre as `first_pulses` goes from 16 to 4, while the early merges' samples grow as `1 / L`: on the
-//! wide chip of `examples/ffbp_ratio.rs` 16 and 8 pulses tie, 4 is slower (with merges of 2
-//! or 4), so the defaults stay. Stage 0's tiles hold up to 16 rows × 8 columns
+//! 0.016 per pulse and metre as `first_pulses` goes from 16 to 4, while the early merges'
+//! samples grow as `1 / L`: on the wide chip of `examples/ffbp_ratio.rs` 16 and 8 pulses
+//! tie, 4 is slower (with merges of 2 or 4), so the defaults stay. Stage 0's tiles hold up to 16 rows × 8 columns
 //! (`ffbp/stage0.rs`, "How many rows"), not one row of 16, which made stage 0 1.8× faster on
 //! that chip. With the merges' series phase and f32 phasors (`ffbp/merge.rs`) the merges
 //! fell from 24 % of the whole `paper` grid's run (perf, before the FIR upsampling) to 14 %
-//! (perf of 2026-12-24, load 3.3), and stage 0 is 53 % of it, its pixel loop 47 %: the
-//! envelope band, which sets stage 0's rows, is what is left to remove (Ulander's polar
-//! subimages, README). Measured in README, "Backprojection" (the `/ffbp` paragraphs).
+//! (perf of 2026-12-24, load 3.3, before `main`'s AVX-512F loop), and stage 0 was 53 % of
+//! it, its pixel loop 47 %: the envelope band, which sets stage 0's rows, is what is left to
+//! remove (Ulander's polar subimages, README). Measured in README, "Backprojection" (the `/ffbp` paragraphs).
 //!
 //! Assumptions: those of the exact path (parent module doc: stop and go, ground plane
 //! `z = 0`); the track's along-track coordinate advances by about `v / PRF` per pulse, which
