@@ -39,32 +39,40 @@
 //!
 //! **Kernels** ([`FfbpKernels`]). By default stage 0 runs on the fast exact path's
 //! vectorised per-pixel loop (`ffbp/stage0.rs`: f64 tile centres, exact f32 offsets, tiles of
-//! many subimage rows within the same error bound) and the merges on a vectorised row kernel (`ffbp/merge.rs`: taps from a table,
-//! f64 ranges, polynomial phasors); `ffbp/reference.rs` keeps the f64 loops they
-//! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−92.3 dB).
+//! many subimage rows within the same error bound) and the merges on a vectorised row kernel
+//! (`ffbp/merge.rs`: taps from a table, `R_c − R_P` by a bounded series from `R_c² − R_P²`,
+//! f32 phasors of the f64-reduced phase); `ffbp/reference.rs` keeps the f64 loops they
+//! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−92.4 dB).
+//!
+//! **Order.** The subimages are formed depth first ([`Tree`]): a parent as soon as its
+//! children exist, whose buffers then go back to a pool for the next, so that a few of each
+//! stage are alive at a time instead of a whole stage, and buffers are reused rather than
+//! faulted in afresh. The grouping is the stage-by-stage one's (`merge^s` consecutive
+//! stage-0 subapertures per subimage of stage `s`), so the sums are the same.
 //!
 //! **Cost.** A stage with subapertures of `L` pulses holds `N_pulses / L` subimages of
 //! about `A / Δx_s` rows (`A` the footprint, about the aperture) by `N_cols` columns: the
 //! phase band gives `N_pulses N_cols · 2 q A (v/PRF) / (λ r_min)` samples, the same at every
 //! stage, the envelope band `N_pulses N_cols · 2 q A (B/c)(λ/La) / L`, which shrinks as the
 //! subapertures lengthen. Stage 0 sums `first_pulses` pulses per sample (the pairs it
-//! counts), each merge reads `merge` children per sample with `taps` taps, two f64 ranges and
-//! one phasor. At the default scene the envelope band (0.013 cycles/m) equals the phase band
-//! of 16 pulses, so stage 0's pairs fall only from 0.026 to 0.016 per pulse and metre as
-//! `first_pulses` goes from 16 to 4, while the early merges' samples grow as `1 / L`: on the
-//! wide chip of `examples/ffbp_ratio.rs` 16 and 8 pulses tie, 4 is slower (with merges of 2
-//! or 4), so the defaults stay. Stage 0's tiles hold up to 16 rows × 8 columns
+//! counts), each merge reads `merge` children per sample with `taps` taps, an f64 series for
+//! the range difference and an f32 phasor. At the default scene the envelope band (0.013
+//! cycles/m) equals the phase band of 16 pulses, so stage 0's pairs fall only from 0.026 to
+//! 0.016 per pulse and metre as `first_pulses` goes from 16 to 4, while the early merges'
+//! samples grow as `1 / L`: on the wide chip of `examples/ffbp_ratio.rs` 16 and 8 pulses
+//! tie, 4 is slower (with merges of 2 or 4), so the defaults stay. Stage 0's tiles hold up to 16 rows × 8 columns
 //! (`ffbp/stage0.rs`, "How many rows"), not one row of 16, which made stage 0 1.8× faster on
-//! that chip. What is left there (wall-clock probes, one thread): the exact path's upsampling
-//! in `Projector::prepare` 0.16 s, stage 0 0.06 s, merges 0.04 s, so the upsampling, shared
-//! with exact BP, now bounds the ratio to exact BP below 8×; on the whole `paper` grid (perf)
-//! stage 0 is 38 % of the run, the merges 24 %, the upsampling 21 %. Measured in README,
-//! "Backprojection" (the `/ffbp` paragraphs).
+//! that chip. With the merges' series phase and f32 phasors (`ffbp/merge.rs`) the merges
+//! fell from 24 % of the whole `paper` grid's run (perf, before the FIR upsampling) to 14 %
+//! (perf of 2026-12-24, load 3.3, before `main`'s AVX-512F loop), and stage 0 was 53 % of
+//! it, its pixel loop 47 %: the envelope band, which sets stage 0's rows, is what is left to
+//! remove (Ulander's polar subimages, README). Measured in README, "Backprojection" (the `/ffbp` paragraphs).
 //!
 //! Assumptions: those of the exact path (parent module doc: stop and go, ground plane
 //! `z = 0`); the track's along-track coordinate advances by about `v / PRF` per pulse, which
 //! sets the subapertures' lengths in the band above.
-//! Memory: one stage's subimages of one region (a `full` region is a row block).
+//! Memory: per thread at work, the subimages along one branch of the merge tree of one
+//! region (a `full` region is a row block), and the last stage's subimages.
 
 mod merge;
 pub(crate) mod reference;
@@ -73,7 +81,7 @@ mod stage0;
 use super::fast::{self, SimdPath};
 use super::{Prepared, Projector, Region};
 use crate::scene::C_MPS;
-use merge::{Columns, Interpolator, Scratch};
+use merge::{Columns, Interpolator, ParentRow, Scratch};
 use num_complex::Complex32;
 use rayon::prelude::*;
 
@@ -128,14 +136,58 @@ pub(crate) struct Subimage {
 }
 
 impl Subimage {
-    fn zero(centre_m: [f64; 3], (x0_m, n_rows): (f64, usize), dx_m: f64, width: usize) -> Self {
+    /// A zero subimage whose data reuse the buffers of `pool` where it has some.
+    fn zero(
+        centre_m: [f64; 3],
+        (x0_m, n_rows): (f64, usize),
+        dx_m: f64,
+        width: usize,
+        pool: &Pool,
+    ) -> Self {
         Self {
             centre_m,
             x0_m,
             dx_m,
             n_rows,
-            re: vec![0.0; n_rows * width],
-            im: vec![0.0; n_rows * width],
+            re: pool.zeroed(n_rows * width),
+            im: pool.zeroed(n_rows * width),
+        }
+    }
+}
+
+/// The data buffers of subimages already merged, for the next stages' (each stage holds about
+/// as many samples as the last). Fresh pages cost the kernel a fault and a clearing each, some
+/// tenth of a whole-grid run before; a reused buffer costs one `memset`.
+#[derive(Default)]
+struct Pool(std::sync::Mutex<Vec<Vec<f32>>>);
+
+impl Pool {
+    /// `n` zeros in the smallest buffer that holds them, else in the largest, grown.
+    fn zeroed(&self, n: usize) -> Vec<f32> {
+        let take = |p: &mut Vec<Vec<f32>>| {
+            let fits = (0..p.len()).filter(|&i| p[i].capacity() >= n);
+            let best = fits
+                .min_by_key(|&i| p[i].capacity())
+                .or_else(|| (0..p.len()).max_by_key(|&i| p[i].capacity()))?;
+            Some(p.swap_remove(best))
+        };
+        let mut v = self
+            .0
+            .lock()
+            .ok()
+            .and_then(|mut p| take(&mut p))
+            .unwrap_or_default();
+        v.clear();
+        v.resize(n, 0.0);
+        v
+    }
+
+    fn recycle(&self, subimages: impl IntoIterator<Item = Subimage>) {
+        if let Ok(mut p) = self.0.lock() {
+            for s in subimages {
+                p.push(s.re);
+                p.push(s.im);
+            }
         }
     }
 }
@@ -200,7 +252,6 @@ pub(crate) fn sum(
     out: &mut [Complex32],
 ) -> u64 {
     let width = region.cols.len();
-    let k = projector.carrier_rad_per_m;
     let d_out = projector.grid.azimuth_spacing_m;
     let r_min = projector.r_m(region.cols.start).max(1.0);
     let mut plan = Plan {
@@ -227,113 +278,189 @@ pub(crate) fn sum(
         .map(|p| (p, (p + l0).min(prepared.p1)))
         .collect();
     let dx0 = plan.spacing(l0);
-    let table = fast::weight_table_f32(projector);
     let rows_per_tile = stage0::rows_per_tile(projector, prepared, dx0, r_min);
-    let tiles = stage0::templates(prepared, dx0, rows_per_tile);
-    let path = SimdPath::best();
-    let stage0: Vec<(Subimage, u64)> = spans
-        .par_iter()
-        .map(|&span| {
-            let mut sub = Subimage::zero(plan.centre(span), plan.footprint(span, dx0), dx0, width);
-            let pairs = if vectorised {
-                stage0::form(
-                    path,
-                    projector,
-                    prepared,
-                    span,
-                    rows_per_tile,
-                    &tiles,
-                    &table,
-                    &mut sub,
-                )
-            } else {
-                let mut pairs = 0;
-                for i in 0..sub.n_rows {
-                    let x = sub.x0_m + i as f64 * dx0;
-                    let rows = i * width..(i + 1) * width;
-                    pairs += reference::stage0_row(
-                        projector,
-                        prepared,
-                        span,
-                        sub.centre_m,
-                        x,
-                        &mut sub.re[rows.clone()],
-                        &mut sub.im[rows],
-                    );
-                }
-                pairs
-            };
-            (sub, pairs)
-        })
-        .collect();
-    let pairs: u64 = stage0.iter().map(|s| s.1).sum();
-    let mut level: Vec<(Subimage, (usize, usize))> = stage0
-        .into_iter()
-        .zip(spans)
-        .map(|((s, _), span)| (s, span))
-        .collect();
-
-    // One parent row at `x`: every child read there and added, rotated by exp(jk(R_c − R_P))
-    // (or exp(jk R_c) at the output, `parent = None`).
-    let add_children = |children: &[(Subimage, (usize, usize))],
-                        x: f64,
-                        parent: Option<[f64; 3]>,
-                        re: &mut [f32],
-                        im: &mut [f32],
-                        (scratch, rp): &mut (Scratch, Vec<f64>)| {
-        if vectorised {
-            match parent {
-                Some(p) => columns.ranges(p, x, rp),
-                None => rp.fill(0.0),
-            }
-        }
-        for (child, _) in children {
-            if vectorised {
-                merge::add_child(child, x, &columns, k, rp, &interpolator, scratch, re, im);
-            } else {
-                reference::add_child(child, x, &prepared.ground, k, parent, settings, re, im);
-            }
-        }
-    };
-    let buffers = || (Scratch::new(settings.taps, width), vec![0.0; width]);
-
     // Merging stages while the merged subimage is still coarser than the output rows.
     let merge = settings.merge.max(2);
-    let mut pulses = l0;
-    while level.len() > 1 && plan.spacing(pulses * merge) > d_out {
-        pulses *= merge;
-        let dx = plan.spacing(pulses);
-        level = level
-            .par_chunks(merge)
-            .map(|children| {
-                let span = (children[0].1.0, children[children.len() - 1].1.1);
-                let mut sub =
-                    Subimage::zero(plan.centre(span), plan.footprint(span, dx), dx, width);
-                let (x0, c) = (sub.x0_m, sub.centre_m);
-                sub.re
-                    .par_chunks_mut(width)
-                    .zip(sub.im.par_chunks_mut(width))
-                    .enumerate()
-                    .for_each_init(buffers, |buf, (i, (re, im))| {
-                        add_children(children, x0 + i as f64 * dx, Some(c), re, im, buf)
-                    });
-                (sub, span)
-            })
-            .collect();
+    let (mut stages, mut pulses, mut n) = (0u32, l0, spans.len());
+    while n > 1 && plan.spacing(pulses * merge) > d_out {
+        (stages, pulses, n) = (stages + 1, pulses * merge, n.div_ceil(merge));
     }
+    let tree = Tree {
+        plan: &plan,
+        prepared,
+        columns: &columns,
+        interpolator: &interpolator,
+        vectorised,
+        merge,
+        rows_per_tile,
+        tiles: (1..=rows_per_tile)
+            .map(|rows| stage0::templates(prepared, dx0, rows))
+            .collect(),
+        table: fast::weight_table_f32(projector),
+        path: SimdPath::best(),
+        pool: Pool::default(),
+    };
+    let level: Vec<(Subimage, (usize, usize), u64)> = spans
+        .par_chunks(merge.pow(stages))
+        .map(|leaves| tree.build(leaves, stages))
+        .collect();
+    let pairs = level.iter().map(|s| s.2).sum();
 
     // Final stage: every remaining subimage read at the output rows and remodulated.
     out.par_chunks_mut(width).enumerate().for_each_init(
-        || (vec![0.0f32; width], vec![0.0f32; width], buffers()),
+        || (vec![0.0f32; width], vec![0.0f32; width], tree.buffers()),
         |(re, im, buf), (i, row)| {
             re.fill(0.0);
             im.fill(0.0);
             let x = projector.x_m(region.rows.start + i);
-            add_children(&level, x, None, re, im, buf);
+            tree.add_children(level.iter().map(|s| &s.0), x, None, re, im, buf);
             for (((o, &a), &b), g) in row.iter_mut().zip(&*re).zip(&*im).zip(&prepared.col_scale) {
                 *o = Complex32::new((a as f64 * g) as f32, (b as f64 * g) as f32);
             }
         },
     );
     pairs
+}
+
+/// The subimages of one region, formed depth first (each merged as soon as its children are
+/// formed, their buffers then reused), so that a few stages' subimages are alive at a time.
+struct Tree<'a> {
+    plan: &'a Plan<'a>,
+    prepared: &'a Prepared,
+    columns: &'a Columns,
+    interpolator: &'a Interpolator,
+    vectorised: bool,
+    merge: usize,
+    rows_per_tile: usize,
+    /// Stage 0's tiles of `1 + i` rows at `i`: the last row block of a subimage takes as many
+    /// rows as it has left.
+    tiles: Vec<Vec<fast::Tile>>,
+    table: Vec<f32>,
+    path: SimdPath,
+    pool: Pool,
+}
+
+impl Tree<'_> {
+    /// The subimage of the stage-0 subapertures `leaves` after `stages` merges (`merge^stages`
+    /// leaves, fewer at the end), its pulse span and its stage-0 pairs.
+    fn build(&self, leaves: &[(usize, usize)], stages: u32) -> (Subimage, (usize, usize), u64) {
+        let plan = self.plan;
+        let width = self.columns.y_m.len();
+        let span = (leaves[0].0, leaves[leaves.len() - 1].1);
+        let pulses = plan.settings.first_pulses.max(1) * self.merge.pow(stages);
+        let dx = plan.spacing(pulses);
+        let mut sub = Subimage::zero(
+            plan.centre(span),
+            plan.footprint(span, dx),
+            dx,
+            width,
+            &self.pool,
+        );
+        if stages == 0 {
+            let pairs = self.leaf(span, &mut sub);
+            return (sub, span, pairs);
+        }
+        let children: Vec<(Subimage, (usize, usize), u64)> = leaves
+            .par_chunks(self.merge.pow(stages - 1))
+            .map(|c| self.build(c, stages - 1))
+            .collect();
+        let (x0, c) = (sub.x0_m, sub.centre_m);
+        sub.re
+            .par_chunks_mut(width)
+            .zip(sub.im.par_chunks_mut(width))
+            .enumerate()
+            .for_each_init(
+                || self.buffers(),
+                |buf, (i, (re, im))| {
+                    let x = x0 + i as f64 * dx;
+                    self.add_children(children.iter().map(|s| &s.0), x, Some(c), re, im, buf)
+                },
+            );
+        let pairs = children.iter().map(|s| s.2).sum();
+        self.pool.recycle(children.into_iter().map(|s| s.0));
+        (sub, span, pairs)
+    }
+
+    /// Fills the stage-0 subimage `sub` of pulses `span`; returns its pairs.
+    fn leaf(&self, span: (usize, usize), sub: &mut Subimage) -> u64 {
+        let (projector, prepared) = (self.plan.projector, self.prepared);
+        if self.vectorised {
+            return stage0::form(
+                self.path,
+                projector,
+                prepared,
+                self.columns,
+                span,
+                self.rows_per_tile,
+                &self.tiles,
+                &self.table,
+                sub,
+            );
+        }
+        let width = self.columns.y_m.len();
+        let mut pairs = 0;
+        for i in 0..sub.n_rows {
+            let x = sub.x0_m + i as f64 * sub.dx_m;
+            let rows = i * width..(i + 1) * width;
+            pairs += reference::stage0_row(
+                projector,
+                prepared,
+                span,
+                sub.centre_m,
+                x,
+                &mut sub.re[rows.clone()],
+                &mut sub.im[rows],
+            );
+        }
+        pairs
+    }
+
+    /// Per-thread buffers of [`Tree::add_children`].
+    fn buffers(&self) -> (Scratch, ParentRow) {
+        let width = self.columns.y_m.len();
+        (
+            Scratch::new(self.plan.settings.taps, width),
+            ParentRow::new(width),
+        )
+    }
+
+    /// One parent row at `x`: every child read there and added, rotated by
+    /// `exp(jk(R_c − R_P))` (or `exp(jk R_c)` at the output, `parent = None`).
+    fn add_children<'s>(
+        &self,
+        children: impl Iterator<Item = &'s Subimage>,
+        x: f64,
+        parent: Option<[f64; 3]>,
+        re: &mut [f32],
+        im: &mut [f32],
+        (scratch, row): &mut (Scratch, ParentRow),
+    ) {
+        let k = self.plan.projector.carrier_rad_per_m;
+        let parent_row = match parent {
+            Some(p) if self.vectorised => {
+                row.set(self.columns, p, x, k);
+                Some(&*row)
+            }
+            _ => None,
+        };
+        for child in children {
+            if self.vectorised {
+                merge::add_child(
+                    child,
+                    x,
+                    self.columns,
+                    k,
+                    parent_row,
+                    self.interpolator,
+                    scratch,
+                    re,
+                    im,
+                );
+            } else {
+                let settings = &self.plan.settings;
+                let ground = &self.prepared.ground;
+                reference::add_child(child, x, ground, k, parent, settings, re, im);
+            }
+        }
+    }
 }

@@ -4,14 +4,17 @@
 //! Δx_0`, demodulated by `exp(−jk R_s(X))` (parent module doc). This forms it with the fast
 //! exact path's per-pixel loop ([`crate::focus::backprojection::fast`]: f64 tile centres,
 //! exact f32 range offsets, cubic reads of the 8× data, polynomial `exp(j2πt)`, vectorised
-//! over pixels), then demodulates each pixel in f64 ([`crate::numerics::phasor::cos_sin`]:
-//! `k R_s` reaches 4·10⁵ rad, reduced to 10⁻¹¹ rad).
+//! over pixels), then demodulates each row in f64, vectorised over its columns
+//! ([`crate::numerics::phasor::cos_sin`]: `k R_s` reaches 4·10⁵ rad, reduced to 10⁻¹¹ rad;
+//! one pixel at a time this was about a tenth of stage 0 on the whole `paper` grid, perf).
 //!
 //! **Tiles.** The subimages' rows lie on multiples of `Δx_0` (`footprint` in the parent), so
 //! a tile's pixel offsets from its centre do not depend on which rows it covers: one tile is
 //! built per group of [`TILE_COLS`] columns and `rows_per_tile` rows and moved along track
-//! from row block to row block. Rows past the subimage's last, in its last block, are formed
-//! and dropped.
+//! from row block to row block. The last block of a subimage takes a tile of as many rows as
+//! it has left (tiles of every height up to `rows_per_tile` are built once per region): full
+//! blocks there formed 10 % more pixels than the subimages hold on the whole `paper` grid
+//! (82 299 rows used, 90 400 formed, in rows of the five row blocks' stage-0 subimages).
 //!
 //! **How many rows.** The loop's per-pulse constants (f64 centre range, series and weight
 //! checks) cost about as much as a few dozen pixels, so a tile must hold many: one row of 16
@@ -36,6 +39,7 @@
 //! The reference is [`super::reference::stage0_row`] (f64, libm, one pixel-pulse at a time).
 
 use super::Subimage;
+use super::merge::Columns;
 use crate::focus::backprojection::fast::{self, SimdPath, Tile, TileSums};
 use crate::focus::backprojection::{Prepared, Projector};
 use crate::numerics::phasor::cos_sin;
@@ -108,19 +112,20 @@ pub(crate) fn form(
     path: SimdPath,
     projector: &Projector,
     prepared: &Prepared,
+    columns: &Columns,
     pulses: (usize, usize),
     rows_per_tile: usize,
-    tiles: &[Tile],
+    tiles: &[Vec<Tile>],
     table: &[f32],
     sub: &mut Subimage,
 ) -> u64 {
     let width = prepared.ground.len();
     let k = projector.carrier_rad_per_m;
-    let c = sub.centre_m;
     let mut pairs = 0.0f64;
     for block in (0..sub.n_rows).step_by(rows_per_tile) {
         let shift_m = sub.x0_m + block as f64 * sub.dx_m;
-        for tile in tiles {
+        let rows = rows_per_tile.min(sub.n_rows - block);
+        for tile in &tiles[rows - 1] {
             let mut sums = TileSums::new(tile);
             fast::add_pulses(
                 path,
@@ -133,27 +138,78 @@ pub(crate) fn form(
                 &mut sums,
             );
             let tile_width = tile.cols.len();
-            for a in 0..rows_per_tile.min(sub.n_rows - block) {
-                pairs += sums.count[a * tile_width..(a + 1) * tile_width]
+            for a in 0..rows {
+                let sums_row = a * tile_width..(a + 1) * tile_width;
+                pairs += sums.count[sums_row.clone()]
                     .iter()
                     .map(|&n| n as f64)
                     .sum::<f64>();
-                let i = block + a;
-                let x = sub.x0_m + i as f64 * sub.dx_m;
-                let base = (x - c[0]) * (x - c[0]) + c[2] * c[2];
-                for (b, j) in tile.cols.clone().enumerate() {
-                    let Some(y) = prepared.ground[j] else {
-                        continue;
-                    };
-                    let rs = (base + (y - c[1]) * (y - c[1])).sqrt();
-                    let (cos, sin) = cos_sin(-k * rs);
-                    let (cos, sin) = (cos as f32, sin as f32);
-                    let (re, im) = (sums.re[a * tile_width + b], sums.im[a * tile_width + b]);
-                    sub.re[i * width + j] = re * cos - im * sin;
-                    sub.im[i * width + j] = re * sin + im * cos;
-                }
+                let sub_row = (block + a) * width;
+                let cols = sub_row + tile.cols.start..sub_row + tile.cols.end;
+                sub.re[cols.clone()].copy_from_slice(&sums.re[sums_row.clone()]);
+                sub.im[cols].copy_from_slice(&sums.im[sums_row]);
             }
+        }
+        for i in block..block + rows {
+            let row = i * width..(i + 1) * width;
+            let d = Demodulation {
+                columns,
+                centre_m: sub.centre_m,
+                x_m: sub.x0_m + i as f64 * sub.dx_m,
+                k,
+            };
+            demodulate(&d, &mut sub.re[row.clone()], &mut sub.im[row]);
         }
     }
     pairs as u64
+}
+
+/// One row to demodulate: `exp(−jk R_s)` with `R_s = |X − centre|` at `X = (x, y_j, 0)`.
+struct Demodulation<'a> {
+    columns: &'a Columns,
+    centre_m: [f64; 3],
+    x_m: f64,
+    k: f64,
+}
+
+/// Multiplies the row by its `exp(−jk R_s)`, `R_s` the columns' f64 ranges, and zeroes the
+/// columns inside the nadir; vectorised over the row.
+fn demodulate(d: &Demodulation, re: &mut [f32], im: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has AVX2 and FMA, checked just above.
+        unsafe { return demodulate_avx2(d, re, im) };
+    }
+    demodulate_portable(d, re, im);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn demodulate_avx2(d: &Demodulation, re: &mut [f32], im: &mut [f32]) {
+    demodulate_portable(d, re, im);
+}
+
+#[inline(always)]
+fn demodulate_portable(d: &Demodulation, re: &mut [f32], im: &mut [f32]) {
+    let Demodulation {
+        columns,
+        centre_m: c,
+        x_m: x,
+        k,
+    } = *d;
+    let width = re.len();
+    let (ys, valid, im) = (
+        &columns.y_m[..width],
+        &columns.valid[..width],
+        &mut im[..width],
+    );
+    let base = (x - c[0]) * (x - c[0]) + c[2] * c[2];
+    for j in 0..width {
+        let dy = ys[j] - c[1];
+        let (cos, sin) = cos_sin(-k * (base + dy * dy).sqrt());
+        let (cos, sin) = (cos as f32 * valid[j], sin as f32 * valid[j]);
+        let (a, b) = (re[j], im[j]);
+        re[j] = a * cos - b * sin;
+        im[j] = a * sin + b * cos;
+    }
 }
