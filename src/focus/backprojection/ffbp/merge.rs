@@ -29,7 +29,7 @@
 //!
 //! The loops are plain Rust over structure-of-arrays rows with no branch, so LLVM vectorises
 //! them; on x86-64 they are compiled for AVX2+FMA where the CPU has it and run portable
-//! elsewhere (as `numerics::phasor`; the Zen3 machine of issue 23 has no AVX-512). Rust
+//! elsewhere (as `numerics::phasor`; an AVX-512 build was not measured here). Rust
 //! contracts no multiply-add, so the paths give the same bits.
 
 use super::{FfbpSettings, Subimage, reference::sinc_weights};
