@@ -419,6 +419,9 @@ fn focus_on<'a>(
     let mut image = vec![Complex32::new(0.0, 0.0); grid.n_az * grid.n_rg];
     let mut pairs = 0u64;
     let mut recycled = Vec::new();
+    // FFBP's subimage buffers, kept from region to region: fresh ones for every row block of
+    // a `full` image had the kernel clear their pages, 11 % of that run (perf).
+    let pool = ffbp::Pool::default();
     for region in regions(scene, &grid, centres) {
         let width = region.cols.len();
         let mut block = vec![Complex32::new(0.0, 0.0); region.rows.len() * width];
@@ -434,6 +437,7 @@ fn focus_on<'a>(
                     &region,
                     *bandwidth_hz,
                     settings,
+                    &pool,
                     &mut block,
                 ),
             };

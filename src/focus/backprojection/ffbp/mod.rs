@@ -156,10 +156,11 @@ impl Subimage {
 }
 
 /// The data buffers of subimages already merged, for the next stages' (each stage holds about
-/// as many samples as the last). Fresh pages cost the kernel a fault and a clearing each, some
+/// as many samples as the last) and the next region's (the caller keeps one pool over all
+/// the regions of an image). Fresh pages cost the kernel a fault and a clearing each, some
 /// tenth of a whole-grid run before; a reused buffer costs one `memset`.
 #[derive(Default)]
-struct Pool(std::sync::Mutex<Vec<Vec<f32>>>);
+pub(crate) struct Pool(std::sync::Mutex<Vec<Vec<f32>>>);
 
 impl Pool {
     /// `n` zeros in the smallest buffer that holds them, else in the largest, grown.
@@ -249,6 +250,7 @@ pub(crate) fn sum(
     region: &Region,
     bandwidth_hz: f64,
     settings: &FfbpSettings,
+    pool: &Pool,
     out: &mut [Complex32],
 ) -> u64 {
     let width = region.cols.len();
@@ -298,7 +300,7 @@ pub(crate) fn sum(
             .collect(),
         table: fast::weight_table_f32(projector),
         path: SimdPath::best(),
-        pool: Pool::default(),
+        pool,
     };
     let level: Vec<(Subimage, (usize, usize), u64)> = spans
         .par_chunks(merge.pow(stages))
@@ -319,6 +321,7 @@ pub(crate) fn sum(
             }
         },
     );
+    pool.recycle(level.into_iter().map(|s| s.0));
     pairs
 }
 
@@ -337,7 +340,7 @@ struct Tree<'a> {
     tiles: Vec<Vec<fast::Tile>>,
     table: Vec<f32>,
     path: SimdPath,
-    pool: Pool,
+    pool: &'a Pool,
 }
 
 impl Tree<'_> {
@@ -354,7 +357,7 @@ impl Tree<'_> {
             plan.footprint(span, dx),
             dx,
             width,
-            &self.pool,
+            self.pool,
         );
         if stages == 0 {
             let pairs = self.leaf(span, &mut sub);
