@@ -303,15 +303,28 @@ impl Upsampler {
     }
 }
 
-/// `acc[q] += Σ_t h[t] x[q + t]` for the real and imaginary parts: on AVX2 where the CPU has
-/// it, else portable; the same operations in the same order either way, so the same bits.
+/// `acc[q] += Σ_t h[t] x[q + t]` for the real and imaginary parts: on AVX-512F or AVX2 where
+/// the CPU has it, else portable; the same operations in the same order either way (per lane,
+/// no FMA), so the same bits.
 fn fir_sums(h: &[f32], x_re: &[f32], x_im: &[f32], acc_re: &mut [f32], acc_im: &mut [f32]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F, checked just above.
+        unsafe { fir_sums_avx512(h, x_re, x_im, acc_re, acc_im) };
+        return;
+    }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2, checked just above.
         unsafe { fir_sums_avx2(h, x_re, x_im, acc_re, acc_im) };
         return;
     }
+    fir_sums_portable(h, x_re, x_im, acc_re, acc_im);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn fir_sums_avx512(h: &[f32], x_re: &[f32], x_im: &[f32], acc_re: &mut [f32], acc_im: &mut [f32]) {
     fir_sums_portable(h, x_re, x_im, acc_re, acc_im);
 }
 
@@ -335,21 +348,28 @@ fn fir_sums_portable(
     assert!(h.len().is_multiple_of(4) && x_re.len() >= count + h.len() - 1);
     assert!(x_im.len() == x_re.len() && acc_im.len() == count);
     for (t, w) in h.chunks_exact(4).enumerate() {
-        let t = 4 * t;
-        let (w0, w1, w2, w3) = (w[0], w[1], w[2], w[3]);
-        let sweep = |x: &[f32], acc: &mut [f32]| {
-            let (x0, x1, x2, x3) = (
-                &x[t..t + count],
-                &x[t + 1..t + 1 + count],
-                &x[t + 2..t + 2 + count],
-                &x[t + 3..t + 3 + count],
-            );
-            for ((((a, &a0), &a1), &a2), &a3) in acc.iter_mut().zip(x0).zip(x1).zip(x2).zip(x3) {
-                *a += (w0 * a0 + w1 * a1) + (w2 * a2 + w3 * a3);
-            }
-        };
-        sweep(x_re, acc_re);
-        sweep(x_im, acc_im);
+        let w = [w[0], w[1], w[2], w[3]];
+        fir_sweep(&w, &x_re[4 * t..], acc_re);
+        fir_sweep(&w, &x_im[4 * t..], acc_im);
+    }
+}
+
+/// `acc[q] += Σ_{i<4} w[i] x[q + i]`. A function, not a closure: a closure is compiled on its
+/// own where LLVM does not inline it, without the target features of the caller it was
+/// inlined into (perf of the whole `paper` FFBP run showed this sweep at 7 % as a baseline
+/// x86-64 closure beside the AVX2 caller).
+#[inline(always)]
+fn fir_sweep(w: &[f32; 4], x: &[f32], acc: &mut [f32]) {
+    let count = acc.len();
+    let (x0, x1, x2, x3) = (
+        &x[..count],
+        &x[1..1 + count],
+        &x[2..2 + count],
+        &x[3..3 + count],
+    );
+    let [w0, w1, w2, w3] = *w;
+    for ((((a, &a0), &a1), &a2), &a3) in acc.iter_mut().zip(x0).zip(x1).zip(x2).zip(x3) {
+        *a += (w0 * a0 + w1 * a1) + (w2 * a2 + w3 * a3);
     }
 }
 
