@@ -98,7 +98,7 @@
 //!   `f_i` at time `t` is taken at the DEM point whose **actual** Doppler in the data,
 //!   `(2v/λ) sin φ_X − (2/λ) dδr_X/dt`, is `f_i`: the fixed point of
 //!   `sin φ ← sin φ_i + (dδr_X/dt)(φ) / v`, [`DOPPLER_STEPS`] steps from the estimated track and
-//!   the processor's DEM only ([`dem`]; [`residual_on_dem_m`] is its slow reference).
+//!   the processor's DEM only (`aperture/dem.rs`; [`residual_on_dem_m`] is its slow reference).
 //!   Measured on one range bin at `N = 64` (azimuth PSLR, the ideal −39.58 dB): flank-early
 //!   −37.81 → −39.82 dB, in-band error 1.03·10⁻² → 5.8·10⁻³; foot-early −38.97 → −39.26;
 //!   foot-late −39.13 → −39.37; level targets unchanged to 0.01 dB. The flat DEM keeps the

@@ -44,7 +44,7 @@
 //! f32 phasors of the f64-reduced phase); `ffbp/reference.rs` keeps the f64 loops they
 //! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−92.4 dB).
 //!
-//! **Order.** The subimages are formed depth first ([`Tree`]): a parent as soon as its
+//! **Order.** The subimages are formed depth first (`Tree`): a parent as soon as its
 //! children exist, whose buffers then go back to a pool for the next, so that a few of each
 //! stage are alive at a time instead of a whole stage, and buffers are reused rather than
 //! faulted in afresh. The grouping is the stage-by-stage one's (`merge^s` consecutive
