@@ -82,7 +82,25 @@ fn dem_mapping_matches_its_reference() {
         ],
     )
     .unwrap();
-    let (_, _, track) = crate::pipeline::true_motion(&scene).unwrap();
+    // The true track as `pipeline::true_motion` draws it (the scene has no `[attitude]`, so
+    // the APC is the reference point), from the trajectory layer below this one.
+    assert!(
+        !scene.attitude.is_present(),
+        "the terrain scene gained an attitude"
+    );
+    let grid = scene.data_grid();
+    let truth = crate::trajectory::TrueTrajectory::new(
+        &scene.motion,
+        scene.platform.speed_mps,
+        scene.platform.altitude_m,
+        scene.platform.duration_s,
+        scene.seed,
+    )
+    .unwrap();
+    let track = truth.sample_apc(&crate::numerics::sampling::pulse_times_s(
+        grid.n_az,
+        grid.prf_hz,
+    ));
     let g = MocoGeometry::new(&scene, track.position_m.clone());
     let t = scene
         .targets
