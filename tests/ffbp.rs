@@ -16,7 +16,7 @@ use sarmoco::focus::backprojection::{
 };
 use sarmoco::pipeline;
 use sarmoco::quality::{self, TargetStatus};
-use sarmoco::scene::{self, Scene};
+use sarmoco::scene::{self, BpRegion, Scene};
 use std::f64::consts::PI;
 
 fn wrap_deg(rad: f64) -> f64 {
@@ -34,9 +34,10 @@ fn difference_db(a: &[Complex32], b: &[Complex32]) -> f64 {
 }
 
 /// Forms `scene`'s chips (about each target's true position) by exact BP and by FFBP along the
-/// true track, prints and checks every target against the bounds, and returns the
-/// image-wide difference in dB.
-fn assert_ffbp_matches_exact(label: &str, scene: &Scene) -> f64 {
+/// true track (FFBP over the whole grid instead if `ffbp_full`), prints and checks every target
+/// against the bounds, and returns the image-wide difference in dB (over the chips;
+/// with `ffbp_full`, over the exact image's chips only).
+fn assert_ffbp_matches_exact(label: &str, scene: &Scene, ffbp_full: bool) -> f64 {
     let (_, _, track) = pipeline::true_motion(scene).unwrap();
     let raw = pipeline::synthesize_raw(scene, &track);
     let mut planner = FftPlanner::new();
@@ -51,9 +52,13 @@ fn assert_ffbp_matches_exact(label: &str, scene: &Scene) -> f64 {
         .collect();
     let exact: Slc =
         backprojection::focus(&spectrum, scene, &track.position_m, &centres, &mut planner).unwrap();
+    let mut ffbp_scene = scene.clone();
+    if ffbp_full {
+        ffbp_scene.processing.bp_region = BpRegion::Full;
+    }
     let (fast, _) = backprojection::focus_ffbp(
         &spectrum,
-        scene,
+        &ffbp_scene,
         &track.position_m,
         &centres,
         &mut planner,
@@ -61,7 +66,11 @@ fn assert_ffbp_matches_exact(label: &str, scene: &Scene) -> f64 {
     )
     .unwrap();
     assert_eq!(fast.grid, exact.grid);
-    let image_db = difference_db(&fast.data, &exact.data);
+    // Over the chips: the exact image is zero elsewhere.
+    let on_chips: Vec<Complex32> = (fast.data.iter().zip(&exact.data))
+        .map(|(f, e)| if e.norm_sqr() > 0.0 { *f } else { Complex32::new(0.0, 0.0) })
+        .collect();
+    let image_db = difference_db(&on_chips, &exact.data);
     eprintln!("{label}: FFBP − exact BP, image-wide relative L2 {image_db:.1} dB");
     let theory = pipeline::theory(scene).unwrap();
     let config = pipeline::quality_config(scene);
@@ -120,13 +129,22 @@ fn assert_ffbp_matches_exact(label: &str, scene: &Scene) -> f64 {
 #[test]
 fn ffbp_matches_exact_bp_on_every_target_of_ideal() {
     let scene = scene::load("ideal", &[]).unwrap();
-    assert_ffbp_matches_exact("ideal", &scene);
+    assert_ffbp_matches_exact("ideal", &scene, false);
 }
 
 #[test]
 fn ffbp_matches_exact_bp_on_every_target_of_paper() {
     let scene = scene::load("paper", &[]).unwrap();
-    assert_ffbp_matches_exact("paper", &scene);
+    assert_ffbp_matches_exact("paper", &scene, false);
+}
+
+/// FFBP of the whole `paper` grid (`processing.bp_region = "full"`: its own long blocks, each
+/// subaperture's pulses upsampled as it is formed) against exact BP's chips, target by target:
+/// the same bounds as on the chips.
+#[test]
+fn ffbp_of_the_whole_paper_grid_matches_exact_bp_on_every_target() {
+    let scene = scene::load("paper", &[]).unwrap();
+    assert_ffbp_matches_exact("paper, FFBP whole grid", &scene, true);
 }
 
 /// FFBP on its vectorised kernels (stage 0 on the fast exact path's loop, merges with tabulated

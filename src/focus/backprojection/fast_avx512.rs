@@ -191,6 +191,12 @@ unsafe fn accumulate_with<const SERIES: bool, const QUADRATIC: bool>(
         frac.as_mut_ptr() as *mut f32,
     );
     let (w_re, w_im) = (w_re.as_mut_ptr() as *mut f32, w_im.as_mut_ptr() as *mut f32);
+    // Per sixteen pixels, whether any is in the main lobe: the second pass skips the others,
+    // whose weights are zero, so that their sums are unchanged (they would add ±0 to sums
+    // that start at +0). A stage-0 tile of FFBP (`ffbp/stage0.rs`) spans some 150 m along
+    // track, and for the pulses at either end of a subimage's footprint its far rows lie
+    // outside the beam.
+    let mut live = [0u16; CHUNK / 16];
     let mut start = 0;
     while start < n {
         let len = CHUNK.min(n - start);
@@ -229,6 +235,7 @@ unsafe fn accumulate_with<const SERIES: bool, const QUADRATIC: bool>(
                 u_centre,
             );
             let inside = _mm512_cmp_ps_mask::<_CMP_LE_OQ>(_mm512_abs_ps(u), one);
+            live[k / 16] = inside;
             let mask = _mm512_maskz_mov_ps(inside, valid);
             let w = if QUADRATIC {
                 let d = _mm512_sub_ps(u, u_expand);
@@ -297,6 +304,10 @@ unsafe fn accumulate_with<const SERIES: bool, const QUADRATIC: bool>(
         }
         let mut k = 0;
         while k < len {
+            if live[k / 16] == 0 {
+                k += 16;
+                continue;
+            }
             let i = start + k;
             // SAFETY: each `first[k + l]` is in `0..=last_tap`, and `last_tap + 3 <
             // data.len()`, so the 32 bytes from `Complex32` index `first[k + l]` are inside

@@ -148,6 +148,11 @@ pub const UPSAMPLE: usize = 8;
 /// blocks repeat less: 4096 rows (1024 m) cut FFBP's stage-0 pairs on the whole `paper` grid
 /// by a third against 1024 rows (README, "Backprojection", the `/ffbp` cost).
 const FULL_BLOCK_ROWS: usize = 4096;
+/// Rows per block of the `full` region for FFBP, which holds no upsampled data for a block
+/// (its subapertures upsample their own pulses): its memory is the subimages' and the
+/// block's output, and each block repeats its subimages' interpolation margins and the
+/// pulses of an aperture at each end.
+const FFBP_BLOCK_ROWS: usize = 32_768;
 /// Entries of the azimuth weight table over `u ∈ [−1, 1]`.
 const WEIGHT_TABLE: usize = 4096;
 
@@ -249,11 +254,21 @@ pub fn chip_half_sizes_m(scene: &Scene, grid: &ImageGrid) -> (f64, f64) {
 /// (`chips`, half-sizes [`chip_half_sizes_m`], clipped to the grid; empty ones dropped) or
 /// row blocks of the whole grid (`full`, the centres unused).
 pub fn regions(scene: &Scene, grid: &ImageGrid, centres: &[ChipCentre]) -> Vec<Region> {
+    regions_in_blocks(scene, grid, centres, FULL_BLOCK_ROWS)
+}
+
+/// [`regions`] with `full` cut into blocks of at most `block_rows` rows.
+fn regions_in_blocks(
+    scene: &Scene,
+    grid: &ImageGrid,
+    centres: &[ChipCentre],
+    block_rows: usize,
+) -> Vec<Region> {
     match scene.processing.bp_region {
         BpRegion::Full => (0..grid.n_az)
-            .step_by(FULL_BLOCK_ROWS)
+            .step_by(block_rows)
             .map(|k0| Region {
-                rows: k0..(k0 + FULL_BLOCK_ROWS).min(grid.n_az),
+                rows: k0..(k0 + block_rows).min(grid.n_az),
                 cols: 0..grid.n_rg,
             })
             .collect(),
@@ -422,10 +437,23 @@ fn focus_on<'a>(
     // FFBP's subimage buffers, kept from region to region: fresh ones for every row block of
     // a `full` image had the kernel clear their pages, 11 % of that run (perf).
     let pool = ffbp::Pool::default();
-    for region in regions(scene, &grid, centres) {
+    let ffbp_path = matches!(path, Path::Ffbp(..));
+    // FFBP upsamples each subaperture's pulses as it forms it, so its memory does not grow
+    // with the block's pulses and it takes longer blocks (`FFBP_BLOCK_ROWS`).
+    let block_rows = if ffbp_path {
+        FFBP_BLOCK_ROWS
+    } else {
+        FULL_BLOCK_ROWS
+    };
+    for region in regions_in_blocks(scene, &grid, centres, block_rows) {
         let width = region.cols.len();
         let mut block = vec![Complex32::new(0.0, 0.0); region.rows.len() * width];
-        if let Some(prepared) = projector.prepare(&region, &mut recycled) {
+        let prepared = if ffbp_path {
+            projector.plan(&region)
+        } else {
+            projector.prepare(&region, &mut recycled)
+        };
+        if let Some(prepared) = prepared {
             pairs += match &path {
                 Path::Fast => fast::sum(&projector, &prepared, &region, &mut block),
                 Path::Reference(interpolation) => {

@@ -62,6 +62,10 @@ pub(crate) struct Prepared {
     pub(crate) col_scale: Vec<f64>,
 }
 
+/// What one thread needs to upsample pulses into a window ([`Projector::upsample_into`]): the
+/// upsampler's buffers and the spectra transposed out of the column-major data.
+pub(crate) type UpsampleWork = (super::upsample::UpsampleScratch, Vec<Complex32>);
+
 impl Projector<'_> {
     /// The pulses that may see `region`, upsampled over the fast-time window its pixels need;
     /// `None` when no pulse or no sample does. `recycled` is a previous region's
@@ -71,6 +75,66 @@ impl Projector<'_> {
         region: &Region,
         recycled: &mut Vec<Complex32>,
     ) -> Option<Prepared> {
+        let mut prepared = self.plan(region)?;
+        // Upsampled compressed pulses p0..p1, the window s_lo..s_hi of each. The spectra are
+        // transposed out of the column-major data a block of pulses at a time, into a buffer
+        // each worker keeps, rather than all at once: the whole region's spectra would be a
+        // fresh array larger than the upsampled windows (24 MB on the default chip), whose
+        // pages the kernel must clear. The windows' own array is the previous region's where
+        // it is large enough: the upsampler writes every sample, so it is not cleared first.
+        let window_len = prepared.window_len;
+        let len = (prepared.p1 - prepared.p0) * window_len;
+        let mut pulses = std::mem::take(recycled);
+        if pulses.capacity() >= len {
+            pulses.resize(len, Complex32::new(0.0, 0.0));
+        } else {
+            pulses = zeroed_samples(len);
+        }
+        let p0 = prepared.p0;
+        let plan = &prepared;
+        pulses
+            .par_chunks_mut(PREPARE_PULSES * window_len)
+            .enumerate()
+            .for_each_init(
+                || self.upsample_work(),
+                |work, (b, dst)| {
+                    let q0 = p0 + b * PREPARE_PULSES;
+                    self.upsample_into(plan, q0, dst, work);
+                },
+            );
+        prepared.pulses = pulses;
+        Some(prepared)
+    }
+
+    /// A buffer set for [`Self::upsample_into`].
+    pub(crate) fn upsample_work(&self) -> UpsampleWork {
+        (self.upsampler.scratch(), Vec::new())
+    }
+
+    /// Upsamples pulses `q0..q0 + dst.len() / window_len` over `plan`'s window into `dst`,
+    /// `[pulse − q0][window]` (`plan` from [`Self::plan`]: only its window is used).
+    pub(crate) fn upsample_into(
+        &self,
+        plan: &Prepared,
+        q0: usize,
+        dst: &mut [Complex32],
+        (work, rows): &mut UpsampleWork,
+    ) {
+        let (n_rg, n_az) = (self.spectrum.grid.n_rg, self.spectrum.grid.n_az);
+        let window_len = plan.window_len;
+        let q1 = q0 + dst.len() / window_len;
+        rows.resize((q1 - q0) * n_rg, Complex32::new(0.0, 0.0));
+        transpose_columns(&self.spectrum.data, rows, n_rg, n_az, q0..q1);
+        for (i, d) in dst.chunks_mut(window_len).enumerate() {
+            self.upsampler
+                .window(&rows[i * n_rg..(i + 1) * n_rg], plan.s_lo, d, work);
+        }
+    }
+
+    /// [`Self::prepare`] without the upsampling: the pulses that may see `region`, the
+    /// fast-time window its pixels need, its columns' ground and scale; [`Prepared::pulses`]
+    /// is left empty (FFBP upsamples each subaperture's pulses as it forms it, `ffbp`).
+    pub(crate) fn plan(&self, region: &Region) -> Option<Prepared> {
         let (x0, x1) = (self.x_m(region.rows.start), self.x_m(region.rows.end - 1));
         let ground: Vec<Option<f64>> = region
             .cols
@@ -120,38 +184,6 @@ impl Projector<'_> {
         if s_lo >= s_hi {
             return None;
         }
-        let window_len = s_hi - s_lo;
-
-        // Upsampled compressed pulses p0..p1, the window s_lo..s_hi of each. The spectra are
-        // transposed out of the column-major data a block of pulses at a time, into a buffer
-        // each worker keeps, rather than all at once: the whole region's spectra would be a
-        // fresh array larger than the upsampled windows (24 MB on the default chip), whose
-        // pages the kernel must clear. The windows' own array is the previous region's where
-        // it is large enough: the upsampler writes every sample, so it is not cleared first.
-        let (n_rg, n_az) = (self.spectrum.grid.n_rg, self.spectrum.grid.n_az);
-        let len = (p1 - p0) * window_len;
-        let mut pulses = std::mem::take(recycled);
-        if pulses.capacity() >= len {
-            pulses.resize(len, Complex32::new(0.0, 0.0));
-        } else {
-            pulses = zeroed_samples(len);
-        }
-        pulses
-            .par_chunks_mut(PREPARE_PULSES * window_len)
-            .enumerate()
-            .for_each_init(
-                || (self.upsampler.scratch(), Vec::new()),
-                |(work, rows), (b, dst)| {
-                    let q0 = p0 + b * PREPARE_PULSES;
-                    let q1 = q0 + dst.len() / window_len;
-                    rows.resize((q1 - q0) * n_rg, Complex32::new(0.0, 0.0));
-                    transpose_columns(&self.spectrum.data, rows, n_rg, n_az, q0..q1);
-                    for (i, d) in dst.chunks_mut(window_len).enumerate() {
-                        self.upsampler
-                            .window(&rows[i * n_rg..(i + 1) * n_rg], s_lo, d, work);
-                    }
-                },
-            );
         let col_scale = region
             .cols
             .clone()
@@ -163,9 +195,9 @@ impl Projector<'_> {
         Some(Prepared {
             p0,
             p1,
-            window_len,
+            window_len: s_hi - s_lo,
             s_lo,
-            pulses,
+            pulses: Vec::new(),
             ground,
             terrain,
             width: region.cols.len(),

@@ -274,12 +274,12 @@ impl Upsampler {
             work.x_im.push(s.im);
         }
         let centre = taps / 2 - 1;
-        for q in 0..count {
-            let j = u * (m_lo + q);
-            if j >= s_lo && j < s_hi {
-                dst[j - s_lo] = Complex32::new(work.x_re[q + centre], work.x_im[q + centre]);
-            }
-        }
+        scatter_phase(
+            dst,
+            (u * m_lo, u, s_lo),
+            &work.x_re[centre..centre + count],
+            &work.x_im[centre..centre + count],
+        );
         work.acc_re.resize(count, 0.0);
         work.acc_im.resize(count, 0.0);
         for k in 1..u {
@@ -293,13 +293,37 @@ impl Upsampler {
                 &mut work.acc_re,
                 &mut work.acc_im,
             );
-            for q in 0..count {
-                let j = u * (m_lo + q) + k;
-                if j >= s_lo && j < s_hi {
-                    dst[j - s_lo] = Complex32::new(work.acc_re[q], work.acc_im[q]);
-                }
-            }
+            scatter_phase(dst, (u * m_lo + k, u, s_lo), &work.acc_re, &work.acc_im);
         }
+    }
+}
+
+/// Writes output phase samples `(re[q], im[q])`, upsampled index `j = first + step q`, into
+/// `dst` (the window from `s_lo`) where `j` falls in it: the `q` range is found once, so the
+/// copy has no test per sample (a test per sample made this copy a third of the window's time
+/// in a profile of FFBP on the whole `paper` grid).
+fn scatter_phase(
+    dst: &mut [Complex32],
+    (first, step, s_lo): (usize, usize, usize),
+    re: &[f32],
+    im: &[f32],
+) {
+    let s_hi = s_lo + dst.len();
+    let count = re.len().min(im.len());
+    // j ≥ s_lo from q_lo on, j < s_hi below q_hi.
+    let q_lo = s_lo.saturating_sub(first).div_ceil(step);
+    let q_hi = s_hi.saturating_sub(first).div_ceil(step).min(count);
+    if q_lo >= q_hi {
+        return;
+    }
+    let start = first + step * q_lo - s_lo;
+    for ((d, &a), &b) in dst[start..]
+        .iter_mut()
+        .step_by(step)
+        .zip(&re[q_lo..q_hi])
+        .zip(&im[q_lo..q_hi])
+    {
+        *d = Complex32::new(a, b);
     }
 }
 

@@ -132,33 +132,73 @@ impl ParentRow {
         }
     }
 
-    /// Sets the row to parent centre `p` at azimuth `x`.
-    pub(crate) fn set(&mut self, columns: &Columns, p: [f64; 3], x: f64, k: f64) {
+    /// Sets the row's columns `cols` to parent centre `p` at azimuth `x`.
+    pub(crate) fn set(
+        &mut self,
+        columns: &Columns,
+        p: [f64; 3],
+        x: f64,
+        k: f64,
+        cols: std::ops::Range<usize>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, checked just above.
+            unsafe { return self.set_avx512(columns, p, x, k, cols) };
+        }
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
             // SAFETY: the CPU has AVX2 and FMA, checked just above.
-            unsafe { return self.set_avx2(columns, p, x, k) };
+            unsafe { return self.set_avx2(columns, p, x, k, cols) };
         }
-        self.set_portable(columns, p, x, k);
+        self.set_portable(columns, p, x, k, cols);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn set_avx512(
+        &mut self,
+        columns: &Columns,
+        p: [f64; 3],
+        x: f64,
+        k: f64,
+        cols: std::ops::Range<usize>,
+    ) {
+        self.set_portable(columns, p, x, k, cols);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn set_avx2(&mut self, columns: &Columns, p: [f64; 3], x: f64, k: f64) {
-        self.set_portable(columns, p, x, k);
+    unsafe fn set_avx2(
+        &mut self,
+        columns: &Columns,
+        p: [f64; 3],
+        x: f64,
+        k: f64,
+        cols: std::ops::Range<usize>,
+    ) {
+        self.set_portable(columns, p, x, k, cols);
     }
 
     #[inline(always)]
-    fn set_portable(&mut self, columns: &Columns, p: [f64; 3], x: f64, k: f64) {
+    fn set_portable(
+        &mut self,
+        columns: &Columns,
+        p: [f64; 3],
+        x: f64,
+        k: f64,
+        cols: std::ops::Range<usize>,
+    ) {
         let cycles_per_m = k / std::f64::consts::TAU;
         let base = (x - p[0]) * (x - p[0]) + p[2] * p[2];
-        let width = self.r_cycles.len();
         let (rc, inv, ys) = (
-            &mut self.r_cycles[..width],
-            &mut self.inv_r2_per_m2[..width],
-            &columns.y_m[..width],
+            &mut self.r_cycles[cols.clone()],
+            &mut self.inv_r2_per_m2[cols.clone()],
+            &columns.y_m[cols.clone()],
         );
+        let width = rc.len();
+        let (inv, ys) = (&mut inv[..width], &ys[..width]);
         for j in 0..width {
             let dy = ys[j] - p[1];
             let r2 = base + dy * dy;
@@ -218,6 +258,9 @@ impl Phase {
 /// Per-thread buffers of [`add_child`].
 pub(crate) struct Scratch {
     w: Vec<f32>,
+    /// The taps that fall on the child: weight and child row (kept here, not allocated per
+    /// read: a `Vec` per read had the two workers meet in the allocator's lock, perf).
+    rows: Vec<(f32, usize)>,
     re: Vec<f32>,
     im: Vec<f32>,
     cos: Vec<f32>,
@@ -229,6 +272,7 @@ impl Scratch {
     pub(crate) fn new(taps: usize, width: usize) -> Self {
         Self {
             w: vec![0.0; taps],
+            rows: Vec::with_capacity(taps),
             re: vec![0.0; width],
             im: vec![0.0; width],
             cos: vec![0.0; width],
@@ -238,14 +282,15 @@ impl Scratch {
     }
 }
 
-/// Adds `child` read at azimuth `x` into `(out_re, out_im)`, rotated by `exp(jk(R_c − R_P))`
-/// per column, with `R_P` from `parent` (its row at `x`), or by `exp(jk R_c)` at the output
-/// (`parent = None`).
+/// Adds `child` read at azimuth `x` into columns `cols` of the row `(out_re, out_im)`, rotated
+/// by `exp(jk(R_c − R_P))` per column, with `R_P` from `parent` (its row at `x`, set over
+/// `cols`), or by `exp(jk R_c)` at the output (`parent = None`).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn add_child(
     child: &Subimage,
     x: f64,
     columns: &Columns,
+    cols: std::ops::Range<usize>,
     k: f64,
     parent: Option<&ParentRow>,
     interpolator: &Interpolator,
@@ -266,7 +311,9 @@ pub(crate) fn add_child(
             && out_re.len() == width
             && out_im.len() == width
             && child.re.len() == child.n_rows * width
-            && child.im.len() == child.n_rows * width,
+            && child.im.len() == child.n_rows * width
+            && cols.end <= width
+            && scratch.re.len() >= cols.len(),
         "ffbp merge: rows of different widths"
     );
     let phase = match parent {
@@ -278,10 +325,16 @@ pub(crate) fn add_child(
         first,
         x,
         columns,
+        cols,
         k,
         parent,
         phase,
     };
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F, checked just above.
+        unsafe { return add_child_avx512(&read, scratch, out_re, out_im) };
+    }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has AVX2 and FMA, checked just above.
@@ -296,9 +349,22 @@ struct Read<'a> {
     first: isize,
     x: f64,
     columns: &'a Columns,
+    /// The row's columns read and added.
+    cols: std::ops::Range<usize>,
     k: f64,
     parent: Option<&'a ParentRow>,
     phase: Phase,
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn add_child_avx512(
+    read: &Read,
+    scratch: &mut Scratch,
+    out_re: &mut [f32],
+    out_im: &mut [f32],
+) {
+    add_child_portable(read, scratch, out_re, out_im);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -345,28 +411,28 @@ fn add_child_portable(read: &Read, scratch: &mut Scratch, out_re: &mut [f32], ou
         first,
         x,
         columns,
+        ref cols,
         k,
         parent,
         phase,
     } = *read;
-    let width = columns.y_m.len();
+    let stride = columns.y_m.len();
+    let (c0, width) = (cols.start, cols.len());
     let (v_re, v_im) = (&mut scratch.re[..width], &mut scratch.im[..width]);
     // The taps that fall on the child, four at a time so that `v` is loaded and stored once
     // per four rows.
-    let rows: Vec<(f32, usize)> = (scratch.w.iter().enumerate())
-        .filter_map(|(n, &w)| {
-            let i = first + n as isize;
-            (i >= 0 && (i as usize) < child.n_rows).then_some((w, i as usize))
-        })
-        .collect();
+    let rows = &mut scratch.rows;
+    rows.clear();
+    rows.extend((scratch.w.iter().enumerate()).filter_map(|(n, &w)| {
+        let i = first + n as isize;
+        (i >= 0 && (i as usize) < child.n_rows).then_some((w, i as usize))
+    }));
     if rows.is_empty() {
         return;
     }
     let row = |i: usize| {
-        (
-            &child.re[i * width..(i + 1) * width],
-            &child.im[i * width..(i + 1) * width],
-        )
+        let at = i * stride + c0..i * stride + c0 + width;
+        (&child.re[at.clone()], &child.im[at])
     };
     v_re.fill(0.0);
     v_im.fill(0.0);
@@ -386,7 +452,9 @@ fn add_child_portable(read: &Read, scratch: &mut Scratch, out_re: &mut [f32], ou
             v_im[j] += w * c_im[j];
         }
     }
-    let (ys, valid) = (&columns.y_m[..width], &columns.valid[..width]);
+    let (ys, valid) = (&columns.y_m[cols.clone()], &columns.valid[cols.clone()]);
+    let (ys, valid) = (&ys[..width], &valid[..width]);
+    let (out_re, out_im) = (&mut out_re[cols.clone()], &mut out_im[cols.clone()]);
     let (out_re, out_im) = (&mut out_re[..width], &mut out_im[..width]);
     let (cos, sin) = (&mut scratch.cos[..width], &mut scratch.sin[..width]);
     match (phase, parent) {
@@ -394,7 +462,8 @@ fn add_child_portable(read: &Read, scratch: &mut Scratch, out_re: &mut [f32], ou
             // The phase in turns, reduced to [−1/2, 1/2] in f64 (in `sin` for now), then the
             // f32 phasor eight columns at a time.
             const ROUNDER: f64 = 6_755_399_441_055_744.0; // 1.5 · 2⁵²
-            let (rc, inv) = (&p.r_cycles[..width], &p.inv_r2_per_m2[..width]);
+            let (rc, inv) = (&p.r_cycles[cols.clone()], &p.inv_r2_per_m2[cols.clone()]);
+            let (rc, inv) = (&rc[..width], &inv[..width]);
             for j in 0..width {
                 let e = (a_m2 + b_m * ys[j]) * inv[j];
                 let s = SERIES[1..].iter().fold(SERIES[0], |s, b| s * e + b);
@@ -410,7 +479,8 @@ fn add_child_portable(read: &Read, scratch: &mut Scratch, out_re: &mut [f32], ou
             let base = (x - c[0]) * (x - c[0]) + c[2] * c[2];
             let tau = std::f64::consts::TAU;
             let zeros = &scratch.zeros[..width];
-            let rp = parent.map_or(zeros, |p| &p.r_cycles[..width]);
+            let rp = parent.map_or(zeros, |p| &p.r_cycles[cols.clone()]);
+            let rp = &rp[..width];
             for j in 0..width {
                 let dy = ys[j] - c[1];
                 let (c, s) = cos_sin(k * (base + dy * dy).sqrt() - tau * rp[j]);
@@ -473,7 +543,7 @@ mod tests {
                 let (mut re, mut im) = (vec![0.0f32; width], vec![0.0f32; width]);
                 let (mut re_ref, mut im_ref) = (vec![0.0f32; width], vec![0.0f32; width]);
                 let parent_row = parent.map(|p| {
-                    row.set(&columns, p, x, k);
+                    row.set(&columns, p, x, k, 0..width);
                     let phase = Phase::choose(child.centre_m, &row, &columns, k);
                     assert_eq!(matches!(phase, Phase::Series { .. }), series, "{p:?}");
                     &row
@@ -482,6 +552,7 @@ mod tests {
                     &child,
                     x,
                     &columns,
+                    0..width,
                     k,
                     parent_row,
                     &interpolator,

@@ -79,6 +79,7 @@ pub(crate) mod reference;
 mod stage0;
 
 use super::fast::{self, SimdPath};
+use super::prepare::UpsampleWork;
 use super::{Prepared, Projector, Region};
 use crate::scene::C_MPS;
 use merge::{Columns, Interpolator, ParentRow, Scratch};
@@ -301,6 +302,7 @@ pub(crate) fn sum(
         table: fast::weight_table_f32(projector),
         path: SimdPath::best(),
         pool,
+        windows: std::sync::Mutex::new(Vec::new()),
     };
     let level: Vec<(Subimage, (usize, usize), u64)> = spans
         .par_chunks(merge.pow(stages))
@@ -309,21 +311,42 @@ pub(crate) fn sum(
     let pairs = level.iter().map(|s| s.2).sum();
 
     // Final stage: every remaining subimage read at the output rows and remodulated.
-    out.par_chunks_mut(width).enumerate().for_each_init(
-        || (vec![0.0f32; width], vec![0.0f32; width], tree.buffers()),
-        |(re, im, buf), (i, row)| {
-            re.fill(0.0);
-            im.fill(0.0);
-            let x = projector.x_m(region.rows.start + i);
-            tree.add_children(level.iter().map(|s| &s.0), x, None, re, im, buf);
-            for (((o, &a), &b), g) in row.iter_mut().zip(&*re).zip(&*im).zip(&prepared.col_scale) {
-                *o = Complex32::new((a as f64 * g) as f32, (b as f64 * g) as f32);
-            }
-        },
-    );
+    let last: Vec<&Subimage> = level.iter().map(|s| &s.0).collect();
+    out.par_chunks_mut(width * MERGE_ROWS)
+        .enumerate()
+        .for_each_init(
+            || {
+                let n = width * MERGE_ROWS;
+                (vec![0.0f32; n], vec![0.0f32; n], tree.buffers())
+            },
+            |(re, im, buf), (b, rows)| {
+                let n = rows.len();
+                let (re, im) = (&mut re[..n], &mut im[..n]);
+                re.fill(0.0);
+                im.fill(0.0);
+                let xs =
+                    (0..n / width).map(|a| projector.x_m(region.rows.start + b * MERGE_ROWS + a));
+                tree.add_children_blocked(&last, xs, None, re, im, buf);
+                for (row, (re, im)) in rows
+                    .chunks_mut(width)
+                    .zip(re.chunks(width).zip(im.chunks(width)))
+                {
+                    for (((o, &a), &b), g) in
+                        row.iter_mut().zip(re).zip(im).zip(&prepared.col_scale)
+                    {
+                        *o = Complex32::new((a as f64 * g) as f32, (b as f64 * g) as f32);
+                    }
+                }
+            },
+        );
     pool.recycle(level.into_iter().map(|s| s.0));
     pairs
 }
+
+/// Parent rows per task of a merge, and columns per pass over them (`Tree::add_children_blocked`):
+/// the children's rows that eight parent rows read over 128 columns are some 24 kB.
+const MERGE_ROWS: usize = 8;
+const MERGE_COLS: usize = 128;
 
 /// The subimages of one region, formed depth first (each merged as soon as its children are
 /// formed, their buffers then reused), so that a few stages' subimages are alive at a time.
@@ -341,6 +364,8 @@ struct Tree<'a> {
     table: Vec<f32>,
     path: SimdPath,
     pool: &'a Pool,
+    /// Stage 0's upsampled pulses and upsampling buffers, one set per worker at work.
+    windows: std::sync::Mutex<Vec<(Vec<Complex32>, UpsampleWork)>>,
 }
 
 impl Tree<'_> {
@@ -368,15 +393,16 @@ impl Tree<'_> {
             .map(|c| self.build(c, stages - 1))
             .collect();
         let (x0, c) = (sub.x0_m, sub.centre_m);
+        let kids: Vec<&Subimage> = children.iter().map(|s| &s.0).collect();
         sub.re
-            .par_chunks_mut(width)
-            .zip(sub.im.par_chunks_mut(width))
+            .par_chunks_mut(width * MERGE_ROWS)
+            .zip(sub.im.par_chunks_mut(width * MERGE_ROWS))
             .enumerate()
             .for_each_init(
                 || self.buffers(),
-                |buf, (i, (re, im))| {
-                    let x = x0 + i as f64 * dx;
-                    self.add_children(children.iter().map(|s| &s.0), x, Some(c), re, im, buf)
+                |buf, (b, (re, im))| {
+                    let xs = (0..re.len() / width).map(|a| x0 + (b * MERGE_ROWS + a) as f64 * dx);
+                    self.add_children_blocked(&kids, xs, Some(c), re, im, buf);
                 },
             );
         let pairs = children.iter().map(|s| s.2).sum();
@@ -384,9 +410,44 @@ impl Tree<'_> {
         (sub, span, pairs)
     }
 
-    /// Fills the stage-0 subimage `sub` of pulses `span`; returns its pairs.
+    /// Fills the stage-0 subimage `sub` of pulses `span`; returns its pairs. The pulses are
+    /// upsampled here, over the region's window (`Projector::upsample_into`, the same samples
+    /// as `Projector::prepare`'s): a subaperture's few windows stay in cache while it is
+    /// formed, and no block-sized array of them is ever held.
     fn leaf(&self, span: (usize, usize), sub: &mut Subimage) -> u64 {
-        let (projector, prepared) = (self.plan.projector, self.prepared);
+        let projector = self.plan.projector;
+        let plan = self.prepared;
+        let (mut data, mut work) = self
+            .windows
+            .lock()
+            .ok()
+            .and_then(|mut w| w.pop())
+            .unwrap_or_else(|| (Vec::new(), projector.upsample_work()));
+        data.resize(
+            (span.1 - span.0) * plan.window_len,
+            Complex32::new(0.0, 0.0),
+        );
+        projector.upsample_into(plan, span.0, &mut data, &mut work);
+        let local = Prepared {
+            p0: span.0,
+            p1: span.1,
+            window_len: plan.window_len,
+            s_lo: plan.s_lo,
+            pulses: data,
+            ground: plan.ground.clone(),
+            terrain: None,
+            width: plan.width,
+            col_scale: Vec::new(),
+        };
+        let pairs = self.leaf_on(&local, span, sub);
+        if let Ok(mut w) = self.windows.lock() {
+            w.push((local.pulses, work));
+        }
+        pairs
+    }
+
+    fn leaf_on(&self, prepared: &Prepared, span: (usize, usize), sub: &mut Subimage) -> u64 {
+        let projector = self.plan.projector;
         if self.vectorised {
             return stage0::form(
                 self.path,
@@ -427,13 +488,41 @@ impl Tree<'_> {
         )
     }
 
-    /// One parent row at `x`: every child read there and added, rotated by
-    /// `exp(jk(R_c − R_P))` (or `exp(jk R_c)` at the output, `parent = None`).
+    /// Parent rows at `xs` (`re`, `im` their data, row after row): every child read at each and
+    /// added, rotated by `exp(jk(R_c − R_P))` (or `exp(jk R_c)` at the output, `parent =
+    /// None`), [`MERGE_COLS`] columns at a time over all the rows, so that the child rows
+    /// those rows read stay in the first cache level from one parent row to the next.
+    fn add_children_blocked(
+        &self,
+        children: &[&Subimage],
+        xs: impl Iterator<Item = f64> + Clone,
+        parent: Option<[f64; 3]>,
+        re: &mut [f32],
+        im: &mut [f32],
+        buf: &mut (Scratch, ParentRow),
+    ) {
+        let width = self.columns.y_m.len();
+        for c0 in (0..width).step_by(MERGE_COLS) {
+            let cols = c0..(c0 + MERGE_COLS).min(width);
+            for (x, (re, im)) in xs
+                .clone()
+                .zip(re.chunks_mut(width).zip(im.chunks_mut(width)))
+            {
+                let children = children.iter().copied();
+                self.add_children(children, x, parent, cols.clone(), re, im, buf);
+            }
+        }
+    }
+
+    /// One parent row at `x`, its columns `cols`: every child read there and added, rotated
+    /// by `exp(jk(R_c − R_P))` (or `exp(jk R_c)` at the output, `parent = None`).
+    #[allow(clippy::too_many_arguments)]
     fn add_children<'s>(
         &self,
         children: impl Iterator<Item = &'s Subimage>,
         x: f64,
         parent: Option<[f64; 3]>,
+        cols: std::ops::Range<usize>,
         re: &mut [f32],
         im: &mut [f32],
         (scratch, row): &mut (Scratch, ParentRow),
@@ -441,7 +530,7 @@ impl Tree<'_> {
         let k = self.plan.projector.carrier_rad_per_m;
         let parent_row = match parent {
             Some(p) if self.vectorised => {
-                row.set(self.columns, p, x, k);
+                row.set(self.columns, p, x, k, cols.clone());
                 Some(&*row)
             }
             _ => None,
@@ -452,6 +541,7 @@ impl Tree<'_> {
                     child,
                     x,
                     self.columns,
+                    cols.clone(),
                     k,
                     parent_row,
                     self.interpolator,
@@ -459,7 +549,8 @@ impl Tree<'_> {
                     re,
                     im,
                 );
-            } else {
+            } else if cols.start == 0 {
+                // The reference reads whole rows: once per row, at its first column block.
                 let settings = &self.plan.settings;
                 let ground = &self.prepared.ground;
                 reference::add_child(child, x, ground, k, parent, settings, re, im);

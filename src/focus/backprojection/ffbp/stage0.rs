@@ -176,10 +176,21 @@ struct Demodulation<'a> {
 /// columns inside the nadir; vectorised over the row.
 fn demodulate(d: &Demodulation, re: &mut [f32], im: &mut [f32]) {
     #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F, checked just above.
+        unsafe { return demodulate_avx512(d, re, im) };
+    }
+    #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU has AVX2 and FMA, checked just above.
         unsafe { return demodulate_avx2(d, re, im) };
     }
+    demodulate_portable(d, re, im);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn demodulate_avx512(d: &Demodulation, re: &mut [f32], im: &mut [f32]) {
     demodulate_portable(d, re, im);
 }
 
