@@ -68,7 +68,13 @@ fn assert_ffbp_matches_exact(label: &str, scene: &Scene, ffbp_full: bool) -> f64
     assert_eq!(fast.grid, exact.grid);
     // Over the chips: the exact image is zero elsewhere.
     let on_chips: Vec<Complex32> = (fast.data.iter().zip(&exact.data))
-        .map(|(f, e)| if e.norm_sqr() > 0.0 { *f } else { Complex32::new(0.0, 0.0) })
+        .map(|(f, e)| {
+            if e.norm_sqr() > 0.0 {
+                *f
+            } else {
+                Complex32::new(0.0, 0.0)
+            }
+        })
         .collect();
     let image_db = difference_db(&on_chips, &exact.data);
     eprintln!("{label}: FFBP − exact BP, image-wide relative L2 {image_db:.1} dB");

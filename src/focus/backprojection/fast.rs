@@ -142,6 +142,7 @@ pub struct PulseConsts {
 /// (−100 dB of the weight; the loop's own bound is 6·10⁻⁴).
 /// It replaces the table's nearest entry, whose own error is `|W'| / (n − 1)`, and the gather
 /// that reads it, a quarter of the loop's time on Zen 3.
+#[inline(always)]
 pub fn weight_quadratic(table: &[f32], u_centre_of_tile: f64, reach_u: f64) -> Option<[f32; 4]> {
     let n = table.len();
     let scale = 0.5 * (n as f64 - 1.0);
@@ -624,8 +625,57 @@ impl TileSums {
 /// centre's integer cycles dropped, which changes no phase). The tile is taken `shift_x_m`
 /// further along track than it was built (its pixels' offsets from its centre are unchanged),
 /// so that FFBP's first stage builds one tile per column group and moves it from row to row.
+///
+/// The per-pulse constants are compiled for AVX2 where the per-pixel loop runs on AVX2 or
+/// AVX-512F: baseline x86-64 has no `roundsd`, so `floor`, `round` and `ceil` were calls into
+/// libm, some 2 % of FFBP's time on the whole `paper` grid (perf). The same operations, so the
+/// same bits.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn add_pulses(
+    path: SimdPath,
+    projector: &Projector,
+    prepared: &Prepared,
+    tile: &Tile,
+    shift_x_m: f64,
+    table: &[f32],
+    pulses: Range<usize>,
+    sums: &mut TileSums,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if path != SimdPath::Portable && std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        unsafe {
+            return add_pulses_avx2(
+                path, projector, prepared, tile, shift_x_m, table, pulses, sums,
+            );
+        }
+    }
+    add_pulses_portable(
+        path, projector, prepared, tile, shift_x_m, table, pulses, sums,
+    );
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn add_pulses_avx2(
+    path: SimdPath,
+    projector: &Projector,
+    prepared: &Prepared,
+    tile: &Tile,
+    shift_x_m: f64,
+    table: &[f32],
+    pulses: Range<usize>,
+    sums: &mut TileSums,
+) {
+    add_pulses_portable(
+        path, projector, prepared, tile, shift_x_m, table, pulses, sums,
+    );
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_pulses_portable(
     path: SimdPath,
     projector: &Projector,
     prepared: &Prepared,

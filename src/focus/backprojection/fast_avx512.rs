@@ -14,6 +14,11 @@
 //!   the blends and the masked weight use them; the quadrant signs are integer XORs (AVX-512F
 //!   has no float XOR without DQ).
 //!
+//! - **Groups outside the lobe.** The second pass (taps and sums) skips any sixteen pixels of
+//!   which none is in the main lobe: their weights are zero, so the sums are unchanged, bit
+//!   for bit. FFBP's stage-0 tiles (`ffbp/stage0.rs`) span some 150 m along track, and the
+//!   pulses near either end of a subimage's footprint see only part of them.
+//!
 //! Every FMA, rounding trick, clamp and polynomial is the AVX2 loop's, so the two give the
 //! same sums up to the order of FMA contraction (test `every_simd_path_gives_the_portable_sums`
 //! bounds both against the portable loop). [`super::fast::SimdPath::best`] says which runs.

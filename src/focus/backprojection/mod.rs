@@ -85,7 +85,8 @@
 //!
 //! **Region.** `processing.bp_region = "chips"` (the default) forms only a rectangle about each
 //! [`ChipCentre`] it is given and leaves the other pixels zero; `"full"` forms the whole grid,
-//! in blocks of rows so that the upsampled data in memory stay bounded. The centres are the
+//! in blocks of rows so that the upsampled data in memory stay bounded (FFBP holds no block's
+//! upsampled data, `ffbp`, and takes longer blocks). The centres are the
 //! caller's: `pipeline::form_image` takes them from the range-Doppler image it forms first
 //! along the **same estimated track**, where the scorer's own peak search finds each target.
 //! The focuser never sees a target, so what the truth says cannot decide which pixels it
@@ -146,12 +147,17 @@ pub const UPSAMPLE: usize = 8;
 /// Each block upsamples the pulses of its rows and of an aperture beside them, and FFBP's
 /// subimages cover a block plus an interpolation margin of about 100 m each side, so longer
 /// blocks repeat less: 4096 rows (1024 m) cut FFBP's stage-0 pairs on the whole `paper` grid
-/// by a third against 1024 rows (README, "Backprojection", the `/ffbp` cost).
+/// by a third against 1024 rows (README, "Backprojection", the `/ffbp` cost). FFBP now takes
+/// [`FFBP_BLOCK_ROWS`].
 const FULL_BLOCK_ROWS: usize = 4096;
 /// Rows per block of the `full` region for FFBP, which holds no upsampled data for a block
-/// (its subapertures upsample their own pulses): its memory is the subimages' and the
-/// block's output, and each block repeats its subimages' interpolation margins and the
-/// pulses of an aperture at each end.
+/// (its subapertures upsample their own pulses, `ffbp`, "Range data"): its memory is the
+/// subimages' and the block's output, and each block repeats its subimages' interpolation
+/// margins and upsamples an aperture's pulses at each end again. `paper`'s 18 000 rows are one
+/// block: 15 % fewer stage-0 pixel-pulses computed than in 4096-row blocks (5.48·10⁸ against
+/// 6.39·10⁸, counted once in `fast::add_pulses`, not kept) and each pulse upsampled once
+/// instead of 1.4 times, in some 590 MB for the whole run (`/usr/bin/time`; the `truth`
+/// range-Doppler run takes 573 MB).
 const FFBP_BLOCK_ROWS: usize = 32_768;
 /// Entries of the azimuth weight table over `u ∈ [−1, 1]`.
 const WEIGHT_TABLE: usize = 4096;
@@ -447,7 +453,15 @@ fn focus_on<'a>(
     };
     for region in regions_in_blocks(scene, &grid, centres, block_rows) {
         let width = region.cols.len();
-        let mut block = vec![Complex32::new(0.0, 0.0); region.rows.len() * width];
+        // A region that is the whole grid (FFBP's one block of `paper`) is summed in place: a
+        // block of its size and the copy into the image would cost a fresh array's pages.
+        let whole = region.rows.len() == grid.n_az && width == grid.n_rg;
+        let mut block = if whole {
+            Vec::new()
+        } else {
+            vec![Complex32::new(0.0, 0.0); region.rows.len() * width]
+        };
+        let out: &mut [Complex32] = if whole { &mut image } else { &mut block };
         let prepared = if ffbp_path {
             projector.plan(&region)
         } else {
@@ -455,9 +469,9 @@ fn focus_on<'a>(
         };
         if let Some(prepared) = prepared {
             pairs += match &path {
-                Path::Fast => fast::sum(&projector, &prepared, &region, &mut block),
+                Path::Fast => fast::sum(&projector, &prepared, &region, out),
                 Path::Reference(interpolation) => {
-                    reference::sum(&projector, &prepared, &region, *interpolation, &mut block)
+                    reference::sum(&projector, &prepared, &region, *interpolation, out)
                 }
                 Path::Ffbp(settings, bandwidth_hz) => ffbp::sum(
                     &projector,
@@ -466,10 +480,13 @@ fn focus_on<'a>(
                     *bandwidth_hz,
                     settings,
                     &pool,
-                    &mut block,
+                    out,
                 ),
             };
             recycled = prepared.pulses;
+        }
+        if whole {
+            continue;
         }
         for (i, k) in region.rows.clone().enumerate() {
             let start = k * grid.n_rg + region.cols.start;

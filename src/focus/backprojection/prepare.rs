@@ -10,6 +10,10 @@
 //! into a buffer each worker keeps, and the window's array is the previous region's where it
 //! is large enough (the upsampler writes every sample), so that no fresh array of the region's
 //! size has its pages cleared by the kernel on every region.
+//!
+//! [`Projector::plan`] is the same without the upsampling, and [`Projector::upsample_into`]
+//! upsamples any run of pulses over a plan's window: FFBP upsamples each subaperture's pulses
+//! itself (`ffbp`, "Range data").
 
 use super::{Projector, Region, UPSAMPLE};
 use crate::numerics::fft::transpose_columns;

@@ -28,9 +28,10 @@
 //!   1.8·10⁻⁷ against f64 `sin_cos` (test below).
 //!
 //! The loops are plain Rust over structure-of-arrays rows with no branch, so LLVM vectorises
-//! them; on x86-64 they are compiled for AVX2+FMA where the CPU has it and run portable
-//! elsewhere (as `numerics::phasor`; an AVX-512 build was not measured here). Rust
-//! contracts no multiply-add, so the paths give the same bits.
+//! them; on x86-64 they are compiled for AVX-512F or AVX2+FMA where the CPU has it and run
+//! portable elsewhere (as `numerics::phasor`). Rust contracts no multiply-add, so the paths
+//! give the same bits. A read covers a range of the row's columns, so that the caller can
+//! keep the child rows it reads in cache over several parent rows (`super`, "Cost").
 
 use super::{FfbpSettings, Subimage, reference::sinc_weights};
 use crate::numerics::phasor::cos_sin;
@@ -585,6 +586,89 @@ mod tests {
                 "merge kernel − reference, parent {parent:?}: worst {rel_db:.1} dB of the largest \
                  value (bound −100 dB)"
             );
+        }
+    }
+
+    /// A read over a range of the row's columns (the caller's column blocks) gives those
+    /// columns of the whole-row read, bit for bit, and leaves the others alone.
+    #[test]
+    fn a_read_over_some_columns_is_those_columns_of_the_whole_row() {
+        let settings = FfbpSettings::default();
+        let interpolator = Interpolator::new(&settings);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(11);
+        let width = 45;
+        let ground: Vec<Option<f64>> = (0..width)
+            .map(|j| (j != 20).then_some(8400.0 + 0.83 * j as f64))
+            .collect();
+        let columns = Columns::new(&ground);
+        let n_rows = 16;
+        let mut random =
+            |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.0..1.0)).collect() };
+        let child = Subimage {
+            centre_m: [101.3, -2.1, 5003.0],
+            x0_m: 40.0,
+            dx_m: 3.7,
+            n_rows,
+            re: random(n_rows * width),
+            im: random(n_rows * width),
+        };
+        let k = 4.0 * std::f64::consts::PI / 0.03125;
+        let mut scratch = Scratch::new(settings.taps, width);
+        let (mut whole, mut part) = (ParentRow::new(width), ParentRow::new(width));
+        for parent in [Some([96.0, -1.7, 5001.0]), None] {
+            for x in [41.0, 60.3, 95.0] {
+                let (mut re, mut im) = (vec![0.0f32; width], vec![0.0f32; width]);
+                let row = parent.map(|p| {
+                    whole.set(&columns, p, x, k, 0..width);
+                    &whole
+                });
+                add_child(
+                    &child,
+                    x,
+                    &columns,
+                    0..width,
+                    k,
+                    row,
+                    &interpolator,
+                    &mut scratch,
+                    &mut re,
+                    &mut im,
+                );
+                for cols in [0..16, 16..32, 32..width, 7..8] {
+                    let (mut pre, mut pim) = (vec![0.0f32; width], vec![0.0f32; width]);
+                    let row = parent.map(|p| {
+                        part.set(&columns, p, x, k, cols.clone());
+                        &part
+                    });
+                    add_child(
+                        &child,
+                        x,
+                        &columns,
+                        cols.clone(),
+                        k,
+                        row,
+                        &interpolator,
+                        &mut scratch,
+                        &mut pre,
+                        &mut pim,
+                    );
+                    for j in 0..width {
+                        let (want_re, want_im) = if cols.contains(&j) {
+                            (re[j], im[j])
+                        } else {
+                            (0.0, 0.0)
+                        };
+                        assert!(
+                            pre[j].to_bits() == want_re.to_bits()
+                                && pim[j].to_bits() == want_im.to_bits(),
+                            "parent {parent:?}, x {x}, columns {cols:?}: column {j} is ({}, {}), the whole \
+                             row's read gives ({want_re}, {want_im})",
+                            pre[j],
+                            pim[j]
+                        );
+                    }
+                }
+            }
         }
     }
 

@@ -44,6 +44,15 @@
 //! f32 phasors of the f64-reduced phase); `ffbp/reference.rs` keeps the f64 loops they
 //! replaced, and `tests/ffbp.rs` compares the two on every chip of `ideal` (−92.4 dB).
 //!
+//! **Range data.** FFBP is given the region's window (`Projector::plan`) but not its
+//! upsampled pulses: each stage-0 subaperture upsamples its own `first_pulses` pulses over that
+//! window as it is formed (`Tree::leaf`, `Projector::upsample_into`, the same samples as
+//! `Projector::prepare`'s, bit for bit), into buffers its worker reuses. A region's pulses
+//! belong to one subaperture each, so the work is `prepare`'s, but no array of the block's
+//! windows (some 200 MB for a 4096-row block of `paper`) is ever faulted in, and the few
+//! windows a subaperture reads stay in cache while it is formed; `full` regions can then be
+//! long (`FFBP_BLOCK_ROWS`), which repeats fewer margins and upsamples each pulse once.
+//!
 //! **Order.** The subimages are formed depth first (`Tree`): a parent as soon as its
 //! children exist, whose buffers then go back to a pool for the next, so that a few of each
 //! stage are alive at a time instead of a whole stage, and buffers are reused rather than
@@ -66,13 +75,17 @@
 //! fell from 24 % of the whole `paper` grid's run (perf, before the FIR upsampling) to 14 %
 //! (perf of 2026-12-24, load 3.3, before `main`'s AVX-512F loop), and stage 0 was 53 % of
 //! it, its pixel loop 47 %: the envelope band, which sets stage 0's rows, is what is left to
-//! remove (Ulander's polar subimages, README). Measured in README, "Backprojection" (the `/ffbp` paragraphs).
+//! remove (Ulander's polar subimages, README). The merges run over `MERGE_ROWS` (8) parent
+//! rows at a time, `MERGE_COLS` (128) columns at a time (`Tree::add_children_blocked`), so that
+//! the child rows they read stay in the first cache level. Measured in README,
+//! "Backprojection" (the `/ffbp` paragraphs).
 //!
 //! Assumptions: those of the exact path (parent module doc: stop and go, ground plane
 //! `z = 0`); the track's along-track coordinate advances by about `v / PRF` per pulse, which
 //! sets the subapertures' lengths in the band above.
 //! Memory: per thread at work, the subimages along one branch of the merge tree of one
-//! region (a `full` region is a row block), and the last stage's subimages.
+//! region (a `full` region is a block of up to 32 768 rows, `FFBP_BLOCK_ROWS`), one
+//! subaperture's upsampled pulses (above), and the last stage's subimages.
 
 mod merge;
 pub(crate) mod reference;
