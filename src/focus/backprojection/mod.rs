@@ -131,6 +131,7 @@ mod beam;
 pub mod fast;
 mod fast_avx2;
 mod fast_avx512;
+mod fast_pulses;
 pub mod ffbp;
 mod prepare;
 pub(crate) use prepare::Prepared;
