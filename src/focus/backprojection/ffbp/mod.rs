@@ -76,8 +76,10 @@
 //! (perf of 2026-12-24, load 3.3, before `main`'s AVX-512F loop), and stage 0 was 53 % of
 //! it, its pixel loop 47 %: the envelope band, which sets stage 0's rows, is what is left to
 //! remove (Ulander's polar subimages, README). The merges run over `MERGE_ROWS` (8) parent
-//! rows at a time, `MERGE_COLS` (128) columns at a time (`Tree::add_children_blocked`), so that
-//! the child rows they read stay in the first cache level. Measured in README,
+//! rows at a time, `MERGE_COLS` (256) columns at a time (`Tree::add_children_blocked`), so that
+//! on wide grids the child rows they read stay in cache from one parent row to the next; at
+//! `paper`'s 488 columns 128, 256 and whole rows measured the same within the machine's noise
+//! (`examples/ffbp_whole.rs`, interleaved in one process, minima within 4 %). Measured in README,
 //! "Backprojection" (the `/ffbp` paragraphs).
 //!
 //! Assumptions: those of the exact path (parent module doc: stop and go, ground plane
@@ -357,9 +359,9 @@ pub(crate) fn sum(
 }
 
 /// Parent rows per task of a merge, and columns per pass over them (`Tree::add_children_blocked`):
-/// the children's rows that eight parent rows read over 128 columns are some 24 kB.
+/// the children's rows that eight parent rows read over 256 columns are some 48 kB.
 const MERGE_ROWS: usize = 8;
-const MERGE_COLS: usize = 128;
+const MERGE_COLS: usize = 256;
 
 /// The subimages of one region, formed depth first (each merged as soon as its children are
 /// formed, their buffers then reused), so that a few stages' subimages are alive at a time.
