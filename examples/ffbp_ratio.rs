@@ -16,22 +16,11 @@ use rustfft::FftPlanner;
 use sarmoco::focus::backprojection::{self, ffbp::FfbpKernels, ffbp::FfbpSettings};
 use sarmoco::scene;
 
-fn arg(i: usize, name: &str, default: usize) -> usize {
-    match std::env::args().nth(i).map(|a| a.parse::<usize>()) {
-        None => default,
-        Some(Ok(n)) if n > 0 => n,
-        Some(_) => {
-            eprintln!("error: {name} (argument {i}) must be a positive integer");
-            std::process::exit(2);
-        }
-    }
-}
-
 fn main() {
-    let rounds = arg(1, "the number of rounds", 3);
+    let rounds = chip::arg(1, "the number of rounds", 3);
     let mut settings = FfbpSettings::default();
-    settings.first_pulses = arg(2, "FIRST_PULSES", settings.first_pulses);
-    settings.merge = arg(3, "MERGE", settings.merge);
+    settings.first_pulses = chip::arg(2, "FIRST_PULSES", settings.first_pulses);
+    settings.merge = chip::arg(3, "MERGE", settings.merge);
     if std::env::args().nth(4).as_deref() == Some("reference") {
         settings.kernels = FfbpKernels::Reference;
     }
@@ -40,7 +29,7 @@ fn main() {
             eprintln!("error: OVERSAMPLING (argument 5) must be a number");
             std::process::exit(2);
         });
-        settings.taps = 2 * arg(6, "TAPS", settings.taps).div_ceil(2);
+        settings.taps = 2 * chip::arg(6, "TAPS", settings.taps).div_ceil(2);
     }
     if settings.merge < 2 {
         eprintln!("error: MERGE (argument 3) must be at least 2");

@@ -8,7 +8,7 @@
 //! exact image takes some 10–20 s on two cores. `FIRST_PULSES MERGE` after the rounds try
 //! other factorisations (defaults: `FfbpSettings::default()`).
 
-// Only its process CPU clock is used here.
+// Its argument parsing and process CPU clock, not its chip.
 #[allow(dead_code)]
 #[path = "../benches/support/chip.rs"]
 mod chip;
@@ -18,22 +18,11 @@ use sarmoco::focus::backprojection::{self, ffbp::FfbpSettings};
 use sarmoco::{echo, pipeline, scene};
 use std::time::Instant;
 
-fn arg(i: usize, name: &str, default: usize) -> usize {
-    match std::env::args().nth(i).map(|a| a.parse::<usize>()) {
-        None => default,
-        Some(Ok(n)) if n > 0 => n,
-        Some(_) => {
-            eprintln!("error: {name} (argument {i}) must be a positive integer");
-            std::process::exit(2);
-        }
-    }
-}
-
 fn main() {
-    let rounds = arg(1, "ROUNDS", 3);
+    let rounds = chip::arg(1, "ROUNDS", 3);
     let mut settings = FfbpSettings::default();
-    settings.first_pulses = arg(2, "FIRST_PULSES", settings.first_pulses);
-    settings.merge = arg(3, "MERGE", settings.merge);
+    settings.first_pulses = chip::arg(2, "FIRST_PULSES", settings.first_pulses);
+    settings.merge = chip::arg(3, "MERGE", settings.merge);
     if settings.merge < 2 {
         eprintln!("error: MERGE (argument 3) must be at least 2");
         std::process::exit(2);

@@ -1,12 +1,26 @@
-//! What the one-thread backprojection examples share (`examples/bp_throughput.rs`,
-//! `examples/ffbp_ratio.rs`): process CPU time, and a scene's centre-target chip along the true
-//! track, range compressed.
+//! What the backprojection examples share (`examples/bp_throughput.rs`,
+//! `examples/ffbp_ratio.rs`, `examples/ffbp_whole.rs`): their arguments, process CPU time, and
+//! a scene's centre-target chip along the true track, range compressed.
 
 use rustfft::FftPlanner;
 use sarmoco::focus::backprojection::ChipCentre;
 use sarmoco::focus::range_compression::RangeSpectrum;
 use sarmoco::scene::Scene;
 use sarmoco::{echo, pipeline};
+
+/// Positive integer argument `i` of the command line, else `default`; a bad one is a one-line
+/// error naming it (`name`) and exit code 2. Not every example that shares this file uses it.
+#[allow(dead_code)]
+pub fn arg(i: usize, name: &str, default: usize) -> usize {
+    match std::env::args().nth(i).map(|a| a.parse::<usize>()) {
+        None => default,
+        Some(Ok(n)) if n > 0 => n,
+        Some(_) => {
+            eprintln!("error: {name} (argument {i}) must be a positive integer");
+            std::process::exit(2);
+        }
+    }
+}
 
 /// CPU seconds used by this process so far (`CLOCK_PROCESS_CPUTIME_ID`; NaN where it fails).
 pub fn cpu_s() -> f64 {
