@@ -46,6 +46,7 @@ const PREPARE_PULSES: usize = crate::numerics::fft::BLOCK_ROWS;
 
 /// One region's share of the data: the pulses that may see it, upsampled, over the fast-time
 /// window its pixels need.
+#[derive(Clone)]
 pub(crate) struct Prepared {
     /// Pulses `p0..p1` of the track.
     pub(crate) p0: usize,

@@ -379,8 +379,9 @@ struct Tree<'a> {
     table: Vec<f32>,
     path: SimdPath,
     pool: &'a Pool,
-    /// Stage 0's upsampled pulses and upsampling buffers, one set per worker at work.
-    windows: std::sync::Mutex<Vec<(Vec<Complex32>, UpsampleWork)>>,
+    /// Stage 0's copies of the region's plan holding a subaperture's upsampled pulses, and
+    /// upsampling buffers, one set per worker at work.
+    windows: std::sync::Mutex<Vec<(Prepared, UpsampleWork)>>,
 }
 
 impl Tree<'_> {
@@ -432,31 +433,22 @@ impl Tree<'_> {
     fn leaf(&self, span: (usize, usize), sub: &mut Subimage) -> u64 {
         let projector = self.plan.projector;
         let plan = self.prepared;
-        let (mut data, mut work) = self
+        // A worker's copy of the plan (cloned once, its pulses empty) holds this span's pulses.
+        let (mut local, mut work) = self
             .windows
             .lock()
             .ok()
             .and_then(|mut w| w.pop())
-            .unwrap_or_else(|| (Vec::new(), projector.upsample_work()));
-        data.resize(
+            .unwrap_or_else(|| (plan.clone(), projector.upsample_work()));
+        (local.p0, local.p1) = span;
+        local.pulses.resize(
             (span.1 - span.0) * plan.window_len,
             Complex32::new(0.0, 0.0),
         );
-        projector.upsample_into(plan, span.0, &mut data, &mut work);
-        let local = Prepared {
-            p0: span.0,
-            p1: span.1,
-            window_len: plan.window_len,
-            s_lo: plan.s_lo,
-            pulses: data,
-            ground: plan.ground.clone(),
-            terrain: None,
-            width: plan.width,
-            col_scale: Vec::new(),
-        };
+        projector.upsample_into(plan, span.0, &mut local.pulses, &mut work);
         let pairs = self.leaf_on(&local, span, sub);
         if let Ok(mut w) = self.windows.lock() {
-            w.push((local.pulses, work));
+            w.push((local, work));
         }
         pairs
     }
